@@ -1,0 +1,471 @@
+"""Typed scenario configuration, validated once at load.
+
+A scenario YAML is read with ``yaml.safe_load`` (no tags, no code) and converted into frozen
+dataclasses from their type hints. Every problem is a :class:`~gpnft.errors.ConfigError`
+naming the file, the dotted field path and what is allowed. Unknown keys are errors, so a
+typo never silently falls back to a default.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+
+from .errors import ConfigError
+from .expr import Formula, FormulaError
+
+Vec = list[float]
+
+
+def _positive(v: Any) -> str | None:
+    vals = v if isinstance(v, list) else [v]
+    return None if all(x > 0 for x in vals) else "must be > 0"
+
+
+def _nonneg(v: Any) -> str | None:
+    vals = v if isinstance(v, list) else [v]
+    return None if all(x >= 0 for x in vals) else "must be >= 0"
+
+
+def _check(fn):
+    return {"check": fn}
+
+
+# ----------------------------------------------------------------------------- sections
+
+
+@dataclass(frozen=True)
+class ArmParams:
+    """Two-link arm: masses (kg) and lengths (m); COM at l/2, I = m l^2 / 4."""
+
+    m1: float = field(metadata=_check(_positive))
+    l1: float = field(metadata=_check(_positive))
+    m2: float = field(metadata=_check(_positive))
+    l2: float = field(metadata=_check(_positive))
+    gravity: float = 9.81
+
+
+@dataclass(frozen=True)
+class ChaserParams:
+    """Chaser: mass (kg) and the target's mean orbital rate n0 (rad/s)."""
+
+    mass: float = field(metadata=_check(_positive))
+    n0: float = field(metadata=_check(_nonneg))
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    kind: Literal["two_link_arm", "cw_chaser"]
+    model: str
+    truth: dict
+    nominal: dict
+    actuator_limit: Vec | None = None
+    payload_mass: str | None = None
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    dt: float = field(metadata=_check(_positive))
+    duration: float = field(metadata=_check(_positive))
+    q0: Vec
+    qd0: Vec
+    scene_hz: float = field(default=50.0, metadata=_check(_positive))
+
+
+@dataclass(frozen=True)
+class NFTTSMConfig:
+    """Parameters of the control law (25) (SPEC sections 2-3)."""
+
+    alpha: float
+    beta: float
+    p: float
+    e: float
+    r: float
+    rho1: float
+    rho2: float
+    rho3: float
+    rho4: float
+    rho5: float
+    rho6: float
+    eps: float = field(metadata=_check(_positive))
+    K_c: Vec = field(metadata=_check(_nonneg))
+    k_var: float = field(default=0.0, metadata=_check(_nonneg))
+    K_max: Vec = field(default_factory=lambda: [1.0e9], metadata=_check(_positive))
+    D_bar: float = 0.0
+
+
+@dataclass(frozen=True)
+class PIDConfig:
+    kp: Vec = field(metadata=_check(_nonneg))
+    ki: Vec = field(metadata=_check(_nonneg))
+    kd: Vec = field(metadata=_check(_nonneg))
+
+
+@dataclass(frozen=True)
+class ESONTSMConfig:
+    """Baseline (41): NTSM surface with a third-order extended state observer."""
+
+    sigma: float = field(metadata=_check(_positive))
+    gamma: float = field(metadata=_check(_positive))
+    K1: Vec = field(metadata=_check(_nonneg))
+    K2: Vec = field(metadata=_check(_nonneg))
+    rho: float = field(metadata=_check(_positive))
+    observer_bandwidth: float = field(metadata=_check(_positive))
+    xi: float = field(default=0.0, metadata=_check(_nonneg))
+    eps: float = field(default=0.01, metadata=_check(_positive))
+
+
+@dataclass(frozen=True)
+class ANFTSMConfig:
+    """Baseline (42): adaptive non-singular fast terminal sliding mode."""
+
+    xi1: float
+    xi2: float
+    varsigma: float = field(metadata=_check(_nonneg))
+    k1: float = field(metadata=_check(_positive))
+    k2: float = field(metadata=_check(_positive))
+    k: Vec = field(metadata=_check(_nonneg))
+    lambda0: float = field(metadata=_check(_nonneg))
+    lambda1: float = field(metadata=_check(_nonneg))
+    lambda2: float = field(metadata=_check(_nonneg))
+    boundary_layer: float = field(default=0.0, metadata=_check(_nonneg))
+    eps: float = field(default=0.01, metadata=_check(_positive))
+
+
+@dataclass(frozen=True)
+class ControllersConfig:
+    nfttsm: NFTTSMConfig
+    pid: PIDConfig
+    eso_ntsm: ESONTSMConfig | None = None
+    anftsm: ANFTSMConfig | None = None
+
+
+GP_FEATURES = ("qdd", "qd", "q", "t")
+
+
+@dataclass(frozen=True)
+class GPConfig:
+    """Offline GP: its inputs, kernel and the online variance schedule."""
+
+    features: list[str] = field(default_factory=lambda: ["qdd", "qd", "q"])
+    ard: bool = False
+    restarts: int = field(default=0, metadata=_check(_nonneg))
+    max_points: int = field(default=1005, metadata=_check(_positive))
+    noise_floor: float = field(default=1e-6, metadata=_check(_positive))
+    variance_every: int = field(default=1, metadata=_check(_positive))
+    holdout: float = 0.2
+
+
+@dataclass(frozen=True)
+class CollectConfig:
+    """Algorithm 1: how training data are generated."""
+
+    samples: int = field(default=1005, metadata=_check(_positive))
+    strategy: Literal["rollout", "uniform"] = "rollout"
+    seed: int = 0
+    controller: Literal["nfttsm", "pid", "gp-nfttsm"] = "nfttsm"
+    rounds: int = field(default=1, metadata=_check(_positive))
+    q_range: list[Vec] | None = None
+    qd_range: list[Vec] | None = None
+    u_range: list[Vec] | None = None
+    t_range: Vec | None = field(default=None, metadata={"per_axis": False})
+
+
+@dataclass(frozen=True)
+class MetricsConfig:
+    position_threshold: Vec = field(metadata=_check(_positive))
+    velocity_threshold: Vec = field(metadata=_check(_positive))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    axes: list[str]
+    plant: PlantConfig
+    simulation: SimulationConfig
+    disturbance: list[str]
+    reference: list[str]
+    controllers: ControllersConfig
+    metrics: MetricsConfig
+    gp: GPConfig = field(default_factory=GPConfig)
+    collect: CollectConfig = field(default_factory=CollectConfig)
+    source: str = "<memory>"
+    raw: dict = field(default_factory=dict, compare=False, repr=False)
+
+    @property
+    def n(self) -> int:
+        return len(self.axes)
+
+    def param_objects(self) -> tuple[ArmParams | ChaserParams, ArmParams | ChaserParams]:
+        cls = ArmParams if self.plant.kind == "two_link_arm" else ChaserParams
+        return (
+            _build(cls, self.plant.truth, self.source, "plant.truth"),
+            _build(cls, self.plant.nominal, self.source, "plant.nominal"),
+        )
+
+    def reference_formulas(self) -> list[Formula]:
+        return [Formula(s) for s in self.reference]
+
+    def disturbance_formulas(self) -> list[Formula]:
+        return [Formula(s) for s in self.disturbance]
+
+
+# ----------------------------------------------------------------------------- builder
+
+
+def _type_name(tp: Any) -> str:
+    origin = typing.get_origin(tp)
+    if tp is float:
+        return "a number"
+    if tp is int:
+        return "an integer"
+    if tp is bool:
+        return "true or false"
+    if tp is str:
+        return "a string"
+    if tp is dict:
+        return "a mapping"
+    if origin is Literal:
+        return "one of " + ", ".join(repr(a) for a in typing.get_args(tp))
+    if origin is list:
+        return f"a list of {_type_name(typing.get_args(tp)[0]).removeprefix('a ')}s"
+    if dataclasses.is_dataclass(tp):
+        return "a mapping"
+    return str(tp)
+
+
+def _convert(tp: Any, value: Any, source: str, path: str) -> Any:
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        inner = [a for a in args if a is not type(None)]
+        return _convert(inner[0], value, source, path)
+    if dataclasses.is_dataclass(tp):
+        return _build(tp, value, source, path)
+    if origin is Literal:
+        if value not in args:
+            raise ConfigError(source, path, f"got {value!r}, allowed: {_type_name(tp)[7:]}")
+        return value
+    if origin is list:
+        (item,) = args
+        if item is float and _is_number(_yaml11_float(value)):
+            return [_convert(float, value, source, path)]
+        if not isinstance(value, list) or not value:
+            raise ConfigError(source, path, f"expected {_type_name(tp)}, got {value!r}")
+        return [_convert(item, v, source, f"{path}[{i}]") for i, v in enumerate(value)]
+    if tp is float:
+        value = _yaml11_float(value)
+        if not _is_number(value):
+            raise ConfigError(source, path, f"expected a number, got {value!r}")
+        v = float(value)
+        if v != v or v in (float("inf"), float("-inf")):
+            raise ConfigError(source, path, "must be finite")
+        return v
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(source, path, f"expected an integer, got {value!r}")
+        return value
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(source, path, f"expected true or false, got {value!r}")
+        return value
+    if tp is str:
+        if not isinstance(value, (str, int, float)) or isinstance(value, bool):
+            raise ConfigError(source, path, f"expected a string, got {value!r}")
+        return str(value)
+    if tp is dict:
+        if not isinstance(value, dict):
+            raise ConfigError(source, path, f"expected a mapping, got {value!r}")
+        return value
+    raise TypeError(f"unsupported config type {tp}")
+
+
+def _yaml11_float(v: Any) -> Any:
+    """YAML 1.1 reads '1e-3' (no dot) as a string; accept it as the number it means."""
+    if isinstance(v, str):
+        try:
+            return float(v)
+        except ValueError:
+            return v
+    return v
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _build(cls: type, data: Any, source: str, path: str) -> Any:
+    if not isinstance(data, dict):
+        raise ConfigError(source, path or "<top>", f"expected a mapping, got {data!r}")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.name not in ("source", "raw")}
+    unknown = sorted(set(data) - set(fields))
+    if unknown:
+        where = f"{path}.{unknown[0]}" if path else unknown[0]
+        raise ConfigError(source, where, f"unknown field (allowed: {', '.join(fields)})")
+    kwargs = {}
+    for name, f in fields.items():
+        sub = f"{path}.{name}" if path else name
+        if name not in data:
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+                raise ConfigError(source, sub, f"missing (expected {_type_name(hints[name])})")
+            continue
+        value = _convert(hints[name], data[name], source, sub)
+        check = f.metadata.get("check")
+        if check is not None and value is not None:
+            msg = check(value)
+            if msg:
+                raise ConfigError(source, sub, f"{msg}, got {value!r}")
+        kwargs[name] = value
+    return cls(**kwargs)
+
+
+def _broadcast(obj: Any, n: int, source: str, path: str) -> Any:
+    """Broadcast length-1 vectors to the number of axes n and check every vector's length."""
+    if not dataclasses.is_dataclass(obj):
+        return obj
+    hints = typing.get_type_hints(type(obj))
+    changes = {}
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        sub = f"{path}.{f.name}" if path else f.name
+        tp = hints[f.name]
+        if dataclasses.is_dataclass(value):
+            changes[f.name] = _broadcast(value, n, source, sub)
+        elif (
+            isinstance(value, list)
+            and value
+            and isinstance(value[0], float)
+            and _is_vec(tp)
+            and f.metadata.get("per_axis", True)
+        ):
+            if len(value) == 1:
+                changes[f.name] = value * n
+            elif len(value) != n:
+                raise ConfigError(source, sub, f"expected 1 or {n} values (one per axis), got {len(value)}")
+    return dataclasses.replace(obj, **changes) if changes else obj
+
+
+def _is_vec(tp: Any) -> bool:
+    union = typing.get_origin(tp) in (typing.Union, types.UnionType)
+    args = [a for a in typing.get_args(tp) if a is not type(None)] if union else [tp]
+    return any(typing.get_origin(a) is list and typing.get_args(a) == (float,) for a in args)
+
+
+def _check_nfttsm(c: NFTTSMConfig, source: str) -> None:
+    path = "controllers.nfttsm"
+    rules = [
+        ("alpha", c.alpha > 0, "must be > 0"),
+        ("beta", c.beta > 0, "must be > 0"),
+        ("r", c.r > 1, "must be > 1"),
+        ("rho2", c.rho2 > 1, "must be > 1"),
+        ("e", c.e * c.r > 1, "must satisfy e*r > 1"),
+        ("p", 1 / c.rho2 < c.p * c.r < 1, "must satisfy 1/rho2 < p*r < 1"),
+        ("rho4", c.rho4 > 1, "must be > 1"),
+        ("rho1", 0 < c.rho1 and c.rho4 * c.rho1 < 1, "must satisfy 0 < rho1 and rho4*rho1 < 1"),
+        ("rho3", 1 < c.rho3 * c.rho4 < c.rho4, "must satisfy 1 < rho3*rho4 < rho4"),
+        ("rho5", c.rho5 > 0, "must be > 0"),
+        ("rho6", c.rho6 > 0, "must be > 0"),
+    ]
+    for name, ok, msg in rules:
+        if not ok:
+            raise ConfigError(source, f"{path}.{name}", f"{msg} (SPEC section 2-3 conditions)")
+
+
+def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
+    """Validate a raw mapping (as read from YAML) into a :class:`Scenario`."""
+    sc = _build(Scenario, data, source, "")
+    n = sc.n
+    if n < 1:
+        raise ConfigError(source, "axes", "expected at least one axis name")
+    if len(set(sc.axes)) != n:
+        raise ConfigError(source, "axes", "axis names must be unique")
+    for name in ("disturbance", "reference"):
+        lst = getattr(sc, name)
+        if len(lst) != n:
+            raise ConfigError(source, name, f"expected {n} formulas (one per axis), got {len(lst)}")
+        for i, text in enumerate(lst):
+            try:
+                Formula(text)
+            except FormulaError as exc:
+                raise ConfigError(source, f"{name}[{i}]", str(exc)) from None
+    if sc.plant.payload_mass is not None:
+        if sc.plant.kind != "two_link_arm":
+            raise ConfigError(source, "plant.payload_mass", "only the two_link_arm carries a payload")
+        try:
+            Formula(sc.plant.payload_mass)
+        except FormulaError as exc:
+            raise ConfigError(source, "plant.payload_mass", str(exc)) from None
+    sc = dataclasses.replace(_broadcast(sc, n, source, ""), source=source, raw=data)
+    sc.param_objects()  # validates plant.true / plant.nominal
+    _check_nfttsm(sc.controllers.nfttsm, source)
+    if sc.simulation.dt > sc.simulation.duration:
+        raise ConfigError(source, "simulation.dt", "must not exceed simulation.duration")
+    bad = [f for f in sc.gp.features if f not in GP_FEATURES]
+    if bad or not sc.gp.features:
+        raise ConfigError(source, "gp.features", f"got {sc.gp.features!r}, allowed: {', '.join(GP_FEATURES)}")
+    if not 0.0 <= sc.gp.holdout < 0.9:
+        raise ConfigError(source, "gp.holdout", "must be in [0, 0.9)")
+    for rng in ("q_range", "qd_range", "u_range"):
+        value = getattr(sc.collect, rng)
+        if value is not None and (len(value) != 2 or any(len(v) != n for v in value)):
+            raise ConfigError(source, f"collect.{rng}", f"expected [[low x{n}], [high x{n}]]")
+    return sc
+
+
+def set_override(data: dict, assignment: str, source: str) -> None:
+    """Apply ``a.b.c=value`` (value parsed as YAML) to a raw config mapping in place."""
+    if "=" not in assignment:
+        raise ConfigError(source, assignment, "an override must look like field.path=value")
+    key, text = assignment.split("=", 1)
+    parts = key.strip().split(".")
+    node = data
+    for p in parts[:-1]:
+        if not isinstance(node.get(p), dict):
+            node[p] = {} if p not in node or node[p] is None else node[p]
+            if not isinstance(node[p], dict):
+                raise ConfigError(source, key, "cannot set a field inside a non-mapping")
+        node = node[p]
+    try:
+        node[parts[-1]] = yaml.safe_load(text)
+    except yaml.YAMLError:
+        raise ConfigError(source, key, f"cannot read value {text!r}") from None
+
+
+def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
+    """Read and validate a scenario YAML file; ``overrides`` are ``field.path=value`` strings."""
+    path = Path(path)
+    source = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(source, "<file>", f"cannot read: {exc.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark else "<file>"
+        raise ConfigError(source, where, "not valid YAML") from None
+    if not isinstance(data, dict):
+        raise ConfigError(source, "<top>", "expected a mapping of sections")
+    for ov in overrides:
+        set_override(data, ov, source)
+    return scenario_from_dict(data, source)
+
+
+def models_dir() -> Path:
+    """The folder with the MJCF models (``models/`` beside the package, or packaged)."""
+    here = Path(__file__).resolve().parent
+    for cand in (here / "models", here.parent / "models"):
+        if cand.is_dir():
+            return cand
+    raise FileNotFoundError("models/ folder not found")

@@ -1,0 +1,73 @@
+"""The interface every controller fits (NFTTSM, GP-NFTTSM, PID, ESO-NTSM, ANFTSM).
+
+The simulation owns one :class:`StepInput` whose arrays it refreshes in place every step; a
+controller reads it and writes the generalised force into a preallocated ``u`` buffer. Nothing
+in :meth:`Controller.compute` should allocate: buffers are made in :meth:`Controller.reset`.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class StepInput:
+    """What a controller may use at step k (all arrays updated in place; units SI).
+
+    q, qd: measured position and velocity, shape (n,). qdd_last: the acceleration measured
+    on the previous step (the current one depends on the u being computed), shape (n,).
+    qr, qrd, qrdd: reference and its derivatives, shape (n,). H0: nominal mass matrix (n, n).
+    bias0: nominal C0 q' + g0, shape (n,). t: time (s).
+    """
+
+    n: int
+    t: float = 0.0
+
+    def __post_init__(self) -> None:
+        n = self.n
+        self.q = np.zeros(n)
+        self.qd = np.zeros(n)
+        self.qdd_last = np.zeros(n)
+        self.qr = np.zeros(n)
+        self.qrd = np.zeros(n)
+        self.qrdd = np.zeros(n)
+        self.H0 = np.zeros((n, n))
+        self.bias0 = np.zeros(n)
+
+
+class Controller(ABC):
+    """A tracking controller. Subclasses set ``name`` and implement ``reset``/``compute``.
+
+    After ``compute``, ``self.s`` holds the sliding variable (NaN for controllers without
+    one), and ``self.mu``/``self.var`` the disturbance estimate and its variance (NaN when
+    the controller has none).
+    """
+
+    name: str = "controller"
+    has_surface: bool = True
+    has_estimate: bool = False
+
+    def reset(self, n: int, dt: float, u_low: np.ndarray, u_high: np.ndarray) -> None:
+        self.n = n
+        self.dt = dt
+        self.u_low = np.asarray(u_low, dtype=float).copy()
+        self.u_high = np.asarray(u_high, dtype=float).copy()
+        self.s = np.full(n, np.nan)
+        self.mu = np.full(n, np.nan)
+        self.var = np.full(n, np.nan)
+
+    @abstractmethod
+    def compute(self, x: StepInput, u: np.ndarray) -> None:
+        """Write the generalised force (N or N m, already within the actuator limits) into u."""
+
+    def params(self) -> dict:
+        """The controller's parameters, for metrics and recordings."""
+        return {}
+
+
+def sig(z: np.ndarray, a: float) -> np.ndarray:
+    """sig^a(z) = |z|^a sign(z), element-wise (allocating; for tests and analysis)."""
+    return np.abs(z) ** a * np.sign(z)

@@ -1,0 +1,60 @@
+"""PID on the tracking error, with conditional integration (no wind-up under saturation)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+
+import numpy as np
+
+from ..config import PIDConfig
+from .base import Controller, StepInput
+
+
+class PID(Controller):
+    """u = -(Kp δ1 + Ki ∫δ1 dt + Kd δ2), clipped to the actuator limits.
+
+    The integral is frozen on an axis while its command is saturated in the direction the
+    integral would push further (conditional integration).
+    """
+
+    name = "pid"
+    has_surface = False
+
+    def __init__(self, cfg: PIDConfig):
+        self.cfg = cfg
+
+    def reset(self, n, dt, u_low, u_high):
+        super().reset(n, dt, u_low, u_high)
+        self.kp = np.asarray(self.cfg.kp, float)
+        self.ki = np.asarray(self.cfg.ki, float)
+        self.kd = np.asarray(self.cfg.kd, float)
+        self.integral = np.zeros(n)
+        self._e = np.zeros(n)
+        self._ed = np.zeros(n)
+        self._tmp = np.zeros(n)
+        self._raw = np.zeros(n)
+        self._free = np.zeros(n, dtype=bool)
+        self._unwind = np.zeros(n, dtype=bool)
+
+    def compute(self, x: StepInput, u: np.ndarray) -> None:
+        e, ed, tmp, raw = self._e, self._ed, self._tmp, self._raw
+        np.subtract(x.q, x.qr, out=e)
+        np.subtract(x.qd, x.qrd, out=ed)
+        np.multiply(self.kp, e, out=raw)
+        np.multiply(self.kd, ed, out=tmp)
+        raw += tmp
+        np.multiply(self.ki, self.integral, out=tmp)
+        raw += tmp
+        np.negative(raw, out=u)
+        np.clip(u, self.u_low, self.u_high, out=u)
+        # integrate only where the command is not clipped, or where integrating unwinds it
+        np.equal(u, -raw, out=self._free)
+        np.multiply(e, raw, out=tmp)
+        np.less(tmp, 0.0, out=self._unwind)
+        self._free |= self._unwind
+        np.multiply(e, self.dt, out=tmp)
+        tmp *= self._free
+        self.integral += tmp
+
+    def params(self) -> dict:
+        return {"law": "PID", **asdict(self.cfg)}

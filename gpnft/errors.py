@@ -1,0 +1,27 @@
+"""Errors a user can cause, each rendered by the CLI as one line (no traceback)."""
+
+from __future__ import annotations
+
+
+class GpnftError(Exception):
+    """Base class: a problem the user can fix (bad file, bad field, incompatible model)."""
+
+
+class ConfigError(GpnftError):
+    """A scenario file (or an override) has a field that is missing or not allowed.
+
+    The message always names the file, the field and what is allowed.
+    """
+
+    def __init__(self, source: str, field: str, message: str):
+        self.source = source
+        self.field = field
+        super().__init__(f"{source}: field '{field}': {message}")
+
+
+class DataError(GpnftError):
+    """A dataset or model file cannot be used (wrong format, scenario or layout)."""
+
+
+class DivergenceError(GpnftError):
+    """The closed loop produced a non-finite state or MuJoCo flagged an instability."""

@@ -1,0 +1,222 @@
+"""Safe formula strings of time for u_d(t), q_d(t) and payload masses.
+
+A formula is parsed with :mod:`ast` against a whitelist (numbers, ``t``, ``pi``, ``e``,
+``+ - * / **``, and the functions in :data:`FUNCTIONS`) and compiled into a small tree that is
+evaluated with numpy over whole time grids. Nothing is ever passed to ``eval``. The tree can
+be differentiated symbolically, which gives exact q_d'(t) and q_d''(t).
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+FUNCTIONS = ("sin", "cos", "exp", "tanh", "sign", "abs", "sqrt")
+CONSTANTS = {"pi": math.pi, "e": math.e}
+
+
+class FormulaError(ValueError):
+    """The formula uses something outside the whitelist or is malformed."""
+
+
+@dataclass(frozen=True)
+class Node:
+    op: str  # "const", "t", "add", "sub", "mul", "div", "pow", "neg", or a function name
+    args: tuple = ()
+    value: float = 0.0
+
+
+ZERO = Node("const", value=0.0)
+ONE = Node("const", value=1.0)
+
+
+def _const(v: float) -> Node:
+    return Node("const", value=float(v))
+
+
+def _is_const(n: Node, v: float | None = None) -> bool:
+    return n.op == "const" and (v is None or n.value == v)
+
+
+def _add(a: Node, b: Node) -> Node:
+    if _is_const(a, 0.0):
+        return b
+    if _is_const(b, 0.0):
+        return a
+    if _is_const(a) and _is_const(b):
+        return _const(a.value + b.value)
+    return Node("add", (a, b))
+
+
+def _sub(a: Node, b: Node) -> Node:
+    if _is_const(b, 0.0):
+        return a
+    if _is_const(a) and _is_const(b):
+        return _const(a.value - b.value)
+    return Node("sub", (a, b))
+
+
+def _mul(a: Node, b: Node) -> Node:
+    if _is_const(a, 0.0) or _is_const(b, 0.0):
+        return ZERO
+    if _is_const(a, 1.0):
+        return b
+    if _is_const(b, 1.0):
+        return a
+    if _is_const(a) and _is_const(b):
+        return _const(a.value * b.value)
+    return Node("mul", (a, b))
+
+
+def _div(a: Node, b: Node) -> Node:
+    if _is_const(a, 0.0):
+        return ZERO
+    if _is_const(b, 1.0):
+        return a
+    return Node("div", (a, b))
+
+
+def _neg(a: Node) -> Node:
+    if _is_const(a):
+        return _const(-a.value)
+    return Node("neg", (a,))
+
+
+_BINOPS = {ast.Add: "add", ast.Sub: "sub", ast.Mult: "mul", ast.Div: "div", ast.Pow: "pow"}
+
+
+def _build(node: ast.AST) -> Node:
+    if isinstance(node, ast.Expression):
+        return _build(node.body)
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+        return _const(node.value)
+    if isinstance(node, ast.Name):
+        if node.id == "t":
+            return Node("t")
+        if node.id in CONSTANTS:
+            return _const(CONSTANTS[node.id])
+        raise FormulaError(f"unknown name '{node.id}' (allowed: t, pi, e)")
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        inner = _build(node.operand)
+        return _neg(inner) if isinstance(node.op, ast.USub) else inner
+    if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
+        a, b = _build(node.left), _build(node.right)
+        op = _BINOPS[type(node.op)]
+        if op == "pow":
+            if not _is_const(b):
+                raise FormulaError("only constant exponents are allowed in '**'")
+            return Node("pow", (a, b))
+        return {"add": _add, "sub": _sub, "mul": _mul, "div": _div}[op](a, b)
+    if isinstance(node, ast.Call):
+        if not isinstance(node.func, ast.Name) or node.func.id not in FUNCTIONS:
+            name = getattr(node.func, "id", "?")
+            raise FormulaError(f"function '{name}' is not allowed (allowed: {', '.join(FUNCTIONS)})")
+        if len(node.args) != 1 or node.keywords:
+            raise FormulaError(f"{node.func.id}() takes exactly one argument")
+        return Node(node.func.id, (_build(node.args[0]),))
+    raise FormulaError(f"'{ast.unparse(node)}' is not allowed in a formula")
+
+
+def parse(text: str | float | int) -> Node:
+    """Parse a formula of ``t`` (a number is a constant formula)."""
+    if isinstance(text, (int, float)) and not isinstance(text, bool):
+        return _const(text)
+    if not isinstance(text, str):
+        raise FormulaError("expected a number or a formula string")
+    if len(text) > 2000:
+        raise FormulaError("formula longer than 2000 characters")
+    try:
+        tree = ast.parse(text, mode="eval")
+    except SyntaxError as exc:
+        raise FormulaError(f"cannot parse '{text}': {exc.msg}") from None
+    return _build(tree)
+
+
+def evaluate(n: Node, t: np.ndarray) -> np.ndarray:
+    """Evaluate the tree over a time grid ``t`` (s); returns an array shaped like ``t``."""
+    op = n.op
+    if op == "const":
+        return np.full_like(t, n.value, dtype=float)
+    if op == "t":
+        return np.asarray(t, dtype=float).copy()
+    vals = [evaluate(a, t) for a in n.args]
+    if op == "add":
+        return vals[0] + vals[1]
+    if op == "sub":
+        return vals[0] - vals[1]
+    if op == "mul":
+        return vals[0] * vals[1]
+    if op == "div":
+        return vals[0] / vals[1]
+    if op == "pow":
+        return np.power(vals[0], n.args[1].value)
+    if op == "neg":
+        return -vals[0]
+    if op == "abs":
+        return np.abs(vals[0])
+    return getattr(np, op)(vals[0])
+
+
+def diff(n: Node) -> Node:
+    """Symbolic derivative d/dt. ``sign`` and ``abs`` are differentiated almost everywhere."""
+    op = n.op
+    if op == "const":
+        return ZERO
+    if op == "t":
+        return ONE
+    a = n.args[0]
+    if op == "add":
+        return _add(diff(a), diff(n.args[1]))
+    if op == "sub":
+        return _sub(diff(a), diff(n.args[1]))
+    if op == "mul":
+        b = n.args[1]
+        return _add(_mul(diff(a), b), _mul(a, diff(b)))
+    if op == "div":
+        b = n.args[1]
+        return _div(_sub(_mul(diff(a), b), _mul(a, diff(b))), Node("pow", (b, _const(2.0))))
+    if op == "pow":
+        k = n.args[1].value
+        if k == 0:
+            return ZERO
+        return _mul(_mul(_const(k), Node("pow", (a, _const(k - 1.0)))), diff(a))
+    if op == "neg":
+        return _neg(diff(a))
+    da = diff(a)
+    if _is_const(da, 0.0):
+        return ZERO
+    if op == "sin":
+        return _mul(Node("cos", (a,)), da)
+    if op == "cos":
+        return _neg(_mul(Node("sin", (a,)), da))
+    if op == "exp":
+        return _mul(n, da)
+    if op == "tanh":
+        return _mul(_sub(ONE, Node("pow", (n, _const(2.0)))), da)
+    if op == "sqrt":
+        return _div(da, _mul(_const(2.0), n))
+    if op == "abs":
+        return _mul(Node("sign", (a,)), da)
+    if op == "sign":
+        return ZERO
+    raise FormulaError(f"cannot differentiate '{op}'")
+
+
+class Formula:
+    """A parsed formula with cached first and second derivatives."""
+
+    def __init__(self, text: str | float | int):
+        self.text = str(text)
+        self.node = parse(text)
+        self.d1 = diff(self.node)
+        self.d2 = diff(self.d1)
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        return evaluate(self.node, np.asarray(t, dtype=float))
+
+    def derivative(self, t: np.ndarray, order: int) -> np.ndarray:
+        node = (self.node, self.d1, self.d2)[order]
+        return evaluate(node, np.asarray(t, dtype=float))

@@ -1,0 +1,68 @@
+"""`gpnft run` end to end through typer's CliRunner; the recording passes `rerun rrd verify`."""
+
+import json
+import shutil
+import subprocess
+
+import pytest
+from typer.testing import CliRunner
+
+from gpnft.cli import app
+
+runner = CliRunner()
+
+
+@pytest.mark.parametrize(
+    "config,controller,axes", [("arm", "nfttsm", ["j1", "j2"]), ("rendezvous", "pid", ["x", "y", "z"])]
+)
+def test_run_writes_metrics_and_a_valid_recording(tmp_path, arm_path, config, controller, axes):
+    cfg = arm_path.parent / f"{config}.yaml"
+    res = runner.invoke(app, ["run", str(cfg), "-c", controller, "--out", str(tmp_path), "--duration", "1.0", "-q"])
+    assert res.exit_code == 0, res.output
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    for key in ("scenario", "controller", "duration", "axes", "e_ss_norm", "steps", "wall_s"):
+        assert key in m
+    assert list(m["axes"]) == axes
+    assert set(m["axes"][axes[0]]) >= {"IAE", "ITAE", "Tp", "Tv", "e_ss"}
+    assert m["controller"] == controller and m["duration"] == pytest.approx(1.0)
+    rerun = shutil.which("rerun")
+    assert rerun, "the rerun CLI comes with rerun-sdk"
+    out = subprocess.run([rerun, "rrd", "verify", str(tmp_path / "run.rrd")], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+
+
+def test_bad_config_is_one_line_no_traceback(tmp_path, arm_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(arm_path.read_text().replace("dt: 0.001", "dt: fast"))
+    res = runner.invoke(app, ["run", str(bad), "--out", str(tmp_path / "o")])
+    assert res.exit_code == 2
+    assert res.output.strip() == f"error: {bad}: field 'simulation.dt': expected a number, got 'fast'"
+    assert not (tmp_path / "o").exists()
+
+
+def test_divergence_stops_with_a_message_and_writes_what_it_has(tmp_path, arm_path):
+    res = runner.invoke(
+        app,
+        [
+            "run",
+            str(arm_path),
+            "-c",
+            "pid",
+            "--out",
+            str(tmp_path),
+            "--dt",
+            "0.05",
+            "--duration",
+            "20",
+            "--set",
+            "controllers.pid.kp=1e6",
+            "--set",
+            "controllers.pid.kd=1e5",
+            "-q",
+            "--no-record",
+        ],
+    )
+    assert res.exit_code == 2
+    assert "diverged at t =" in res.output
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["status"].startswith("diverged") and m["steps"] < 400

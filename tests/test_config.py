@@ -1,0 +1,97 @@
+"""Config validation: exact one-line messages; formulas are parsed, never executed."""
+
+import numpy as np
+import pytest
+import yaml
+
+from gpnft.config import load_scenario
+from gpnft.errors import ConfigError
+from gpnft.expr import Formula, FormulaError
+
+
+def _write(tmp_path, arm_path, edit):
+    data = yaml.safe_load(arm_path.read_text())
+    edit(data)
+    p = tmp_path / "bad.yaml"
+    p.write_text(yaml.safe_dump(data))
+    return p
+
+
+@pytest.mark.parametrize(
+    "edit,message",
+    [
+        (lambda d: d["simulation"].update(dt=-1), "field 'simulation.dt': must be > 0, got -1.0"),
+        (
+            lambda d: d["simulation"].update(dtt=1),
+            "field 'simulation.dtt': unknown field (allowed: dt, duration, q0, qd0, scene_hz)",
+        ),
+        (
+            lambda d: d["plant"].update(kind="robot"),
+            "field 'plant.kind': got 'robot', allowed: 'two_link_arm', 'cw_chaser'",
+        ),
+        (
+            lambda d: d["controllers"]["nfttsm"].update(p=0.9),
+            "field 'controllers.nfttsm.p': must satisfy 1/rho2 < p*r < 1",
+        ),
+        (
+            lambda d: d["controllers"]["nfttsm"].update(K_c=[1.0, 2.0, 3.0]),
+            "field 'controllers.nfttsm.K_c': expected 1 or 2 values (one per axis), got 3",
+        ),
+        (
+            lambda d: d.update(disturbance=["__import__('os').system('echo hi')", "0"]),
+            "field 'disturbance[0]': function '?' is not allowed",
+        ),
+        (lambda d: d.update(reference=["open('x')", "0"]), "field 'reference[0]': function 'open' is not allowed"),
+        (lambda d: d["simulation"].pop("q0"), "field 'simulation.q0': missing (expected a list of numbers)"),
+        (lambda d: d["gp"].update(features=["q", "u"]), "field 'gp.features': got ['q', 'u'], allowed: qdd, qd, q, t"),
+        (lambda d: d["plant"]["truth"].update(m1=0), "field 'plant.truth.m1': must be > 0, got 0.0"),
+    ],
+)
+def test_bad_fields_give_one_line_errors(tmp_path, arm_path, edit, message):
+    p = _write(tmp_path, arm_path, edit)
+    with pytest.raises(ConfigError) as exc:
+        load_scenario(p)
+    text = str(exc.value)
+    assert text.startswith(f"{p}: ") and message in text and "\n" not in text
+
+
+def test_not_yaml_and_python_tags_are_refused(tmp_path):
+    p = tmp_path / "x.yaml"
+    p.write_text("!!python/object/apply:os.system ['echo pwned']\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_scenario(p)
+
+
+def test_override(arm_path):
+    sc = load_scenario(arm_path, ["simulation.duration=2.5", "controllers.nfttsm.K_c=7"])
+    assert sc.simulation.duration == 2.5 and sc.controllers.nfttsm.K_c == [7.0, 7.0]
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "1.25 - 7/5*exp(-0.5*t) + 7/20*exp(-t)",
+        "sin(t) + 0.25*sin(pi*t)",
+        "tanh(2*t)**3 / (1 + t**2) - sqrt(1 + t)",
+        "-cos(2*t)*abs(t - 3)",
+    ],
+)
+def test_formula_derivatives_match_finite_differences(text):
+    f = Formula(text)
+    t = np.linspace(0.1, 5.0, 37) + 0.013
+    h = 1e-5
+    np.testing.assert_allclose(f.derivative(t, 1), (f(t + h) - f(t - h)) / (2 * h), rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(
+        f.derivative(t, 2), (f.derivative(t + h, 1) - f.derivative(t - h, 1)) / (2 * h), rtol=1e-6, atol=1e-7
+    )
+
+
+def test_formula_values():
+    np.testing.assert_allclose(Formula("2*(5 + 3.5*sin(pi*t/100))")(np.array([50.0])), [17.0])
+    assert Formula(3)(np.array([1.0, 2.0])).tolist() == [3.0, 3.0]
+
+
+@pytest.mark.parametrize("text", ["t.__class__", "x + 1", "t**t", "[1, 2]", "lambda: 1", "sin(t, 2)"])
+def test_formula_whitelist(text):
+    with pytest.raises(FormulaError):
+        Formula(text)
