@@ -78,12 +78,26 @@ def main() -> None:
             return closed_loop(sc, plant, ctrl, args.naive_steps)
 
         measure("closed loop, gp-nfttsm (naive scikit-learn predict per step)", naive)
+    held = []
+    if args.model:
+        ctrl = make_controller("gp-nfttsm", sc, args.model)
+        ctrl.compensator.variance_every = 1
+        ro = simulate(sc, ctrl, plant=plant, record_scene=False)
+        for every in (2, 5, 10, 20):
+            idx = (np.arange(ro.steps) // every) * every
+            rel = np.abs(ro.var[idx] - ro.var) / np.maximum(ro.var, 1e-300)
+            held.append((every, float(np.median(rel)), float(np.quantile(rel, 0.99)), float(rel.max())))
     base = rows[0][1]
     realtime = 1.0 / sc.simulation.dt
     print(f"{sc.name}: dt = {sc.simulation.dt} s, median of {args.repeat}")
     print(f"{'loop':<62}{'steps/s':>12}{'x bare':>9}{'x real time':>13}")
     for label, sps in rows:
         print(f"{label:<62}{sps:>12.0f}{sps / base:>9.3f}{sps / realtime:>13.1f}")
+    if held:
+        print("\nvariance held for k steps vs exact every step, along one full exact GP-NFTTSM run:")
+        print(f"{'k':>4}{'median rel err':>16}{'99th pct':>12}{'max':>12}")
+        for every, med, p99, mx in held:
+            print(f"{every:>4}{med:>16.2e}{p99:>12.2e}{mx:>12.2e}")
 
 
 plant_q0 = plant_qd0 = None

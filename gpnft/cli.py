@@ -13,6 +13,7 @@ from .errors import GpnftError
 
 app = typer.Typer(
     add_completion=False,
+    pretty_exceptions_enable=False,
     no_args_is_help=True,
     help="GP-compensated fixed-time terminal sliding-mode control (Li, Chen & Sun 2025) in MuJoCo.",
 )
@@ -120,6 +121,102 @@ def run(
             typer.echo(f"wrote {out / 'metrics.json'}")
         if not res.rollout.ok:
             _fail(f"the run {res.rollout.status}; metrics cover the steps before that")
+    except GpnftError as exc:
+        _fail(str(exc))
+
+
+@app.command()
+def collect(
+    config: Path = typer.Argument(..., help="Scenario YAML"),
+    out: Path = typer.Option(..., "--out", "-o", help="Dataset file (.npz)"),
+    samples: int | None = typer.Option(None, "--samples", "-n", help="N points (default: collect.samples, 1005)"),
+    strategy: str | None = typer.Option(None, "--strategy", help="rollout or uniform (default: collect.strategy)"),
+    seed: int | None = typer.Option(None, "--seed", help="Random seed (default: collect.seed)"),
+    rounds: int | None = typer.Option(None, "--rounds", help="Rollout rounds (default: collect.rounds)"),
+    model: Path | None = typer.Option(None, "--model", "-m", help="Collect under GP-NFTTSM with this model"),
+    set_: list[str] = typer.Option([], "--set", help="Override any field: section.field=value"),
+    quiet: bool = typer.Option(False, "--quiet", "-q"),
+) -> None:
+    """Algorithm 1: make GP training data d = q'' - H0^-1 u from MuJoCo."""
+    import time
+
+    from .gp.dataset import collect as collect_data
+    from .gp.dataset import save_dataset
+
+    try:
+        sc = _load(config, set_)
+        strategy = strategy or sc.collect.strategy
+        if strategy not in ("rollout", "uniform"):
+            _fail(f"--strategy: got '{strategy}', allowed: rollout, uniform")
+        if samples is not None and samples < 2:
+            _fail("--samples: must be >= 2")
+        t0 = time.perf_counter()
+        bars: list[_Progress] = []
+
+        def factory(total, label):
+            for b in bars:
+                b.close()
+            bars.append(_Progress(total, label, quiet))
+            return bars[-1]
+
+        ds = collect_data(
+            sc,
+            samples or sc.collect.samples,
+            strategy,
+            sc.collect.seed if seed is None else seed,
+            model_path=model,
+            rounds=rounds,
+            log=typer.echo,
+            progress_factory=factory,
+        )
+        for b in bars:
+            b.close()
+        save_dataset(ds, out)
+        typer.echo(
+            f"wrote {out}: {len(ds.X)} samples, inputs {ds.meta['feature_names']}, "
+            f"strategy {ds.meta['strategy']}, {time.perf_counter() - t0:.1f} s"
+        )
+    except GpnftError as exc:
+        _fail(str(exc))
+
+
+@app.command()
+def train(
+    data: Path = typer.Argument(..., help="Dataset from gpnft collect (.npz)"),
+    out: Path = typer.Option(..., "--out", "-o", help="Model file (.npz)"),
+    restarts: int | None = typer.Option(None, "--restarts", help="Optimizer restarts (default: gp.restarts)"),
+    max_points: int | None = typer.Option(None, "--max-points", help="Subsample to N points (default: gp.max_points)"),
+    ard: bool | None = typer.Option(None, "--ard/--isotropic", help="One length-scale per input, or one"),
+    holdout: float | None = typer.Option(None, "--holdout", help="Held-out fraction for the error report"),
+    seed: int = typer.Option(0, "--seed"),
+) -> None:
+    """Fit one GP per output (ConstantKernel x RBF + WhiteKernel) by maximum marginal likelihood."""
+    import time
+
+    from .gp.dataset import load_dataset
+    from .gp.model import save_gp, train_gp
+
+    try:
+        ds = load_dataset(data)
+        d = ds.meta.get("gp_defaults", {})
+        opts = {
+            "ard": d.get("ard", False) if ard is None else ard,
+            "restarts": d.get("restarts", 0) if restarts is None else restarts,
+            "max_points": d.get("max_points", 1005) if max_points is None else max_points,
+            "holdout": d.get("holdout", 0.2) if holdout is None else holdout,
+            "noise_floor": d.get("noise_floor", 1e-6),
+        }
+        if opts["restarts"] < 0 or opts["max_points"] < 2 or not 0 <= opts["holdout"] < 0.9:
+            _fail("--restarts must be >= 0, --max-points >= 2, --holdout in [0, 0.9)")
+        t0 = time.perf_counter()
+        n_pts = min(len(ds.X), opts["max_points"])
+        typer.echo(
+            f"training {len(ds.meta['axes'])} GPs on {n_pts} points, {ds.X.shape[1]} inputs "
+            f"({'anisotropic' if opts['ard'] else 'isotropic'}), holdout {opts['holdout']:.0%}"
+        )
+        model = train_gp(ds.X, ds.Y, ds.meta, seed=seed, log=typer.echo, **opts)
+        save_gp(model, out)
+        typer.echo(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
     except GpnftError as exc:
         _fail(str(exc))
 

@@ -20,6 +20,8 @@ TINY = np.finfo(float).tiny
 class Compensator(Protocol):
     """Something that estimates the lumped disturbance d (n,) and its variance (n,)."""
 
+    def prepare(self, n: int) -> None: ...
+
     def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None: ...
 
 
@@ -60,6 +62,8 @@ class NFTTSM(Controller):
         self._b = {k: np.zeros(n) for k in names}
         self.mu[:] = 0.0
         self.var[:] = 0.0
+        if self.compensator is not None:
+            self.compensator.prepare(n)
 
     def compute(self, x: StepInput, u: np.ndarray) -> None:
         c, b = self.cfg, self._b

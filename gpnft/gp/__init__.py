@@ -1,0 +1,1 @@
+"""Offline Gaussian process: data by Algorithm 1, training, pickle-free model files, fast prediction."""

@@ -1,0 +1,453 @@
+"""GP training (scikit-learn), pickle-free model files, and the fast per-step predictor.
+
+A model file is an ``.npz`` read with ``allow_pickle=False``: the training inputs and outputs,
+the input/output normalisation and each output's kernel hyperparameters, plus a JSON string of
+metadata. Loading recomputes the Cholesky factor and alpha = K^-1 y, so a file can only hold
+numbers, never code.
+
+Kernel per output j (inputs standardised, outputs standardised):
+``k(x, x') = c_j exp(-|(x - x') / l_j|^2 / 2) + w_j [x == x']``, c: ConstantKernel, l: RBF
+length-scale(s) (one, or one per input with ``ard``), w: WhiteKernel. Predictive variance
+is that of a new observation (it includes w_j, as scikit-learn's ``predict`` does).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.linalg import cho_solve, cholesky
+from scipy.linalg.blas import dtrsv
+
+from ..controllers.base import StepInput
+from ..errors import DataError
+from .features import FeatureWriter
+
+SKLEARN_JITTER = 1e-10  # GaussianProcessRegressor's default alpha, added to the training diagonal
+FORMAT = "gpnft-gp/1"
+
+
+@dataclass
+class OutputGP:
+    """One output's GP in standardised units: hyperparameters and the solved system."""
+
+    constant: float
+    length_scale: np.ndarray  # (F,) (repeated when isotropic)
+    noise: float
+    log_marginal_likelihood: float = float("nan")
+    L: np.ndarray | None = None  # lower Cholesky factor of K + (noise + jitter) I, (N, N)
+    alpha: np.ndarray | None = None  # (N,)
+
+
+@dataclass
+class GPModel:
+    """n independent GPs on shared inputs; see the module docstring for the kernel."""
+
+    X: np.ndarray  # (N, F) raw training inputs
+    Y: np.ndarray  # (N, n) raw training outputs (lumped disturbance d)
+    x_mean: np.ndarray
+    x_std: np.ndarray
+    y_mean: np.ndarray
+    y_std: np.ndarray
+    outputs: list[OutputGP]
+    meta: dict = field(default_factory=dict)
+    variance_every: int = 1
+
+    @property
+    def Xn(self) -> np.ndarray:
+        return (self.X - self.x_mean) / self.x_std
+
+    @property
+    def Yn(self) -> np.ndarray:
+        return (self.Y - self.y_mean) / self.y_std
+
+    def solve(self) -> None:
+        """Cholesky factor and alpha of every output from X, Y and the hyperparameters."""
+        Xn, Yn = self.Xn, self.Yn
+        for j, o in enumerate(self.outputs):
+            K = _rbf(Xn / o.length_scale, Xn / o.length_scale, o.constant)
+            K[np.diag_indices_from(K)] += o.noise + SKLEARN_JITTER
+            o.L = cholesky(K, lower=True)
+            o.alpha = cho_solve((o.L, True), Yn[:, j])
+
+    def predict(self, Xq: np.ndarray, return_var: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """Batch prediction: mean (m, n) and variance (m, n) of d in physical units."""
+        Xq = (np.atleast_2d(Xq) - self.x_mean) / self.x_std
+        Xn = self.Xn
+        mean = np.zeros((len(Xq), len(self.outputs)))
+        var = np.zeros_like(mean)
+        for j, o in enumerate(self.outputs):
+            Ks = _rbf(Xq / o.length_scale, Xn / o.length_scale, o.constant)
+            mean[:, j] = Ks @ o.alpha
+            if return_var:
+                from scipy.linalg import solve_triangular
+
+                v = solve_triangular(o.L, Ks.T, lower=True)
+                var[:, j] = np.maximum(o.constant + o.noise - np.sum(v * v, axis=0), 0.0)
+        return mean * self.y_std + self.y_mean, var * self.y_std**2
+
+    # ---- the per-step compensator (fits NFTTSM's Compensator protocol)
+
+    def prepare(self, n: int) -> None:
+        """Preallocate everything the per-step predictor needs."""
+        if self.outputs[0].L is None:
+            self.solve()
+        F = self.X.shape[1]
+        self._writer = FeatureWriter(self.meta["features"], n)
+        if self._writer.size != F:
+            raise DataError(f"model expects {F} inputs, the scenario layout gives {self._writer.size}")
+        Xn = self.Xn
+        self._Xs = [np.ascontiguousarray(Xn / o.length_scale) for o in self.outputs]
+        self._Xs_sq = [0.5 * np.sum(X * X, axis=1) for X in self._Xs]
+        self._LT = [np.asfortranarray(o.L) for o in self.outputs]
+        self._feat = np.zeros(F)
+        self._xs = np.zeros(F)
+        self._k = np.zeros(len(self.X))
+        self._v = np.zeros(len(self.X))
+        self._step = 0
+        self._inv_ls = [1.0 / o.length_scale for o in self.outputs]
+        self._log_c = [np.log(o.constant) for o in self.outputs]
+        self._var_prior = [o.constant + o.noise for o in self.outputs]
+        self._xm, self._xsd = self.x_mean.copy(), self.x_std.copy()
+        self._ym, self._ysd = self.y_mean.copy(), self.y_std.copy()
+        self._var_cache = np.zeros(len(self.outputs))
+
+    def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
+        """Mean and variance of d at the current step, written into (n,) buffers."""
+        feat, xs, k, v = self._feat, self._xs, self._k, self._v
+        self._writer.write(x, feat)
+        feat -= self._xm
+        feat /= self._xsd
+        update_var = self._step % self.variance_every == 0
+        self._step += 1
+        for j in range(len(self.outputs)):
+            np.multiply(feat, self._inv_ls[j], out=xs)
+            # log k = log c - |xs - Xs|^2 / 2 = log c + Xs.xs - |Xs|^2/2 - |xs|^2/2
+            np.dot(self._Xs[j], xs, out=k)
+            k -= self._Xs_sq[j]
+            k += self._log_c[j] - 0.5 * np.dot(xs, xs)
+            np.exp(k, out=k)
+            mean_out[j] = np.dot(k, self.outputs[j].alpha) * self._ysd[j] + self._ym[j]
+            if update_var:
+                v[:] = k
+                dtrsv(self._LT[j], v, lower=1, overwrite_x=1)
+                s = self._var_prior[j] - np.dot(v, v)
+                self._var_cache[j] = (s if s > 0.0 else 0.0) * self._ysd[j] ** 2
+        var_out[:] = self._var_cache
+
+    # ---- compatibility and persistence
+
+    def check_compatible(self, scenario, path: str) -> None:
+        m = self.meta
+        problems = []
+        if m.get("scenario") != scenario.name:
+            problems.append(f"it was trained for scenario '{m.get('scenario')}', not '{scenario.name}'")
+        if list(m.get("axes", [])) != list(scenario.axes):
+            problems.append(f"its axes are {m.get('axes')}, the scenario's {scenario.axes}")
+        if list(m.get("features", [])) != list(scenario.gp.features):
+            problems.append(f"its inputs are {m.get('features')}, the scenario's gp.features {scenario.gp.features}")
+        if problems:
+            raise DataError(f"{path}: model cannot be used here: " + "; ".join(problems))
+
+    def info(self) -> dict:
+        """Hyperparameters and training summary, for recordings and reports."""
+        return {
+            **{k: v for k, v in self.meta.items() if k != "holdout"},
+            "holdout": self.meta.get("holdout"),
+            "points": int(len(self.X)),
+            "outputs": [
+                {
+                    "axis": a,
+                    "constant": o.constant,
+                    "length_scale": o.length_scale.tolist(),
+                    "noise": o.noise,
+                    "log_marginal_likelihood": o.log_marginal_likelihood,
+                }
+                for a, o in zip(self.meta.get("axes", []), self.outputs, strict=False)
+            ],
+        }
+
+
+def _rbf(A: np.ndarray, B: np.ndarray, c: float) -> np.ndarray:
+    from scipy.spatial.distance import cdist
+
+    return c * np.exp(-0.5 * cdist(A, B, "sqeuclidean"))
+
+
+# ----------------------------------------------------------------------------- training
+
+
+def sklearn_kernel(F: int, ard: bool, noise_floor: float):
+    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+    ls = np.ones(F) if ard else 1.0
+    return ConstantKernel(1.0, (1e-3, 1e4)) * RBF(ls, (1e-2, 1e3)) + WhiteKernel(1e-2, (noise_floor, 1e1))
+
+
+def _bound_name(message: str) -> str:
+    """'... dimension 3 of parameter k1__k2__length_scale is close to the upper bound' -> 'length_scale[3]'."""
+    import re
+
+    m = re.search(r"(?:dimension (\d+) of )?parameter (\S+) is close to the specified (\w+) bound", message)
+    if not m:
+        return message.split(".")[0]
+    name = m.group(2).split("__")[-1]
+    return f"{name}[{m.group(1)}] ({m.group(3)})" if m.group(1) else f"{name} ({m.group(3)})"
+
+
+def _kernel_params(kernel, F: int) -> tuple[float, np.ndarray, float]:
+    p = kernel.get_params()
+    c = float(p["k1__k1__constant_value"])
+    ls = np.broadcast_to(np.asarray(p["k1__k2__length_scale"], float), (F,)).copy()
+    w = float(p["k2__noise_level"])
+    return c, ls, w
+
+
+def train_gp(
+    X: np.ndarray,
+    Y: np.ndarray,
+    meta: dict,
+    ard: bool = False,
+    restarts: int = 0,
+    max_points: int | None = None,
+    holdout: float = 0.2,
+    noise_floor: float = 1e-6,
+    seed: int = 0,
+    log=print,
+) -> GPModel:
+    """Fit one GaussianProcessRegressor per output by maximum marginal likelihood.
+
+    With ``holdout`` > 0, hyperparameters are fitted on a random (1 - holdout) part and
+    scored on the rest (RMSE and R^2 against predicting zero); the model then keeps all
+    points with those hyperparameters. ``max_points`` subsamples first (seeded).
+    """
+    from sklearn.exceptions import ConvergenceWarning
+    from sklearn.gaussian_process import GaussianProcessRegressor
+
+    rng = np.random.default_rng(seed)
+    if max_points is not None and len(X) > max_points:
+        keep = np.sort(rng.choice(len(X), max_points, replace=False))
+        X, Y = X[keep], Y[keep]
+    N, F = X.shape
+    x_mean, x_std = X.mean(0), X.std(0)
+    x_std[x_std < 1e-12] = 1.0
+    y_mean, y_std = Y.mean(0), Y.std(0)
+    y_std[y_std < 1e-12] = 1.0
+    Xn, Yn = (X - x_mean) / x_std, (Y - y_mean) / y_std
+    perm = rng.permutation(N)
+    n_test = int(round(holdout * N)) if holdout > 0 else 0
+    test, fit = perm[:n_test], perm[n_test:]
+    outputs, scores = [], []
+    for j, axis in enumerate(meta["axes"]):
+        t0 = time.perf_counter()
+        gpr = GaussianProcessRegressor(
+            kernel=sklearn_kernel(F, ard, noise_floor),
+            n_restarts_optimizer=restarts,
+            random_state=int(rng.integers(2**31)),
+            normalize_y=False,
+        )
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ConvergenceWarning)
+            gpr.fit(Xn[fit], Yn[fit, j])
+        at_bounds = sorted({_bound_name(str(w.message)) for w in caught if issubclass(w.category, ConvergenceWarning)})
+        c, ls, w = _kernel_params(gpr.kernel_, F)
+        score = {"axis": axis, "fit_s": time.perf_counter() - t0}
+        if n_test:
+            pred = gpr.predict(Xn[test]) * y_std[j] + y_mean[j]
+            truth = Y[test, j]
+            sse = float(np.sum((pred - truth) ** 2))
+            score.update(
+                rmse=float(np.sqrt(sse / n_test)),
+                r2_vs_zero=float(1.0 - sse / np.sum(truth**2)) if np.any(truth) else None,
+                rms_truth=float(np.sqrt(np.mean(truth**2))),
+            )
+        lml = float(gpr.log_marginal_likelihood_value_)
+        outputs.append(OutputGP(constant=c, length_scale=ls, noise=w, log_marginal_likelihood=lml))
+        scores.append(score)
+        ls_text = f"{ls[0]:.4g}" if not ard else "[" + ", ".join(f"{v:.3g}" for v in ls) + "]"
+        line = f"  {axis}: c = {c:.4g}, length-scale = {ls_text}, noise = {w:.3g}, log ML = {lml:.2f}"
+        if n_test:
+            line += (
+                f"; held-out RMSE = {score['rmse']:.4g} (RMS d = {score['rms_truth']:.4g}), "
+                f"R^2 vs 0 = {score['r2_vs_zero']:.6f}"
+            )
+        if at_bounds:
+            line += f"\n      at a bound: {', '.join(at_bounds)} (a length-scale at its upper bound: that input is unused; noise at its floor: the labels are noise-free)"
+            score["at_bounds"] = at_bounds
+        log(line + f" [{score['fit_s']:.1f} s]")
+    model = GPModel(
+        X=X,
+        Y=Y,
+        x_mean=x_mean,
+        x_std=x_std,
+        y_mean=y_mean,
+        y_std=y_std,
+        outputs=outputs,
+        meta={**meta, "ard": ard, "restarts": restarts, "holdout": scores, "format": FORMAT},
+    )
+    model.solve()
+    return model
+
+
+# ----------------------------------------------------------------------------- files
+
+
+def save_gp(model: GPModel, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays = {
+        "X": model.X,
+        "Y": model.Y,
+        "x_mean": model.x_mean,
+        "x_std": model.x_std,
+        "y_mean": model.y_mean,
+        "y_std": model.y_std,
+        "constant": np.array([o.constant for o in model.outputs]),
+        "length_scale": np.stack([o.length_scale for o in model.outputs]),
+        "noise": np.array([o.noise for o in model.outputs]),
+        "log_marginal_likelihood": np.array([o.log_marginal_likelihood for o in model.outputs]),
+        "meta": np.array(json.dumps(model.meta, default=_json_default)),
+    }
+    tmp = path.with_name(path.name + ".part")
+    with open(tmp, "wb") as fh:
+        np.savez(fh, **arrays)
+    os.replace(tmp, path)
+    return path
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
+
+
+def load_npz(path: str | Path, required: dict[str, int]) -> tuple[dict, dict]:
+    """Read an .npz without pickle; ``required`` maps array names to their ndim."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as fh:
+            if fh.read(4) != b"PK\x03\x04":
+                raise DataError(f"{path}: not an .npz file")
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except FileNotFoundError:
+        raise DataError(f"{path}: no such file") from None
+    except ValueError as exc:
+        if "pickle" in str(exc).lower():
+            raise DataError(f"{path}: holds pickled objects, which gpnft refuses to load") from None
+        raise DataError(f"{path}: not a gpnft .npz file ({exc})") from None
+    except (OSError, EOFError) as exc:
+        raise DataError(f"{path}: not a readable .npz file ({exc})") from None
+    for name, ndim in {**required, "meta": 0}.items():
+        if name not in arrays:
+            raise DataError(f"{path}: array '{name}' is missing")
+        if arrays[name].ndim != ndim:
+            raise DataError(f"{path}: array '{name}' must have {ndim} dimensions, has {arrays[name].ndim}")
+        if name != "meta" and (arrays[name].dtype.kind != "f" or not np.all(np.isfinite(arrays[name]))):
+            raise DataError(f"{path}: array '{name}' must hold finite floating-point numbers")
+    try:
+        meta = json.loads(str(arrays.pop("meta")))
+    except json.JSONDecodeError:
+        raise DataError(f"{path}: its metadata is not valid JSON") from None
+    if not isinstance(meta, dict):
+        raise DataError(f"{path}: its metadata must be a JSON object")
+    return arrays, meta
+
+
+def load_gp(path: str | Path) -> GPModel:
+    a, meta = load_npz(
+        path,
+        {
+            "X": 2,
+            "Y": 2,
+            "x_mean": 1,
+            "x_std": 1,
+            "y_mean": 1,
+            "y_std": 1,
+            "constant": 1,
+            "length_scale": 2,
+            "noise": 1,
+            "log_marginal_likelihood": 1,
+        },
+    )
+    if meta.get("format") != FORMAT:
+        raise DataError(f"{path}: not a gpnft GP model (format {meta.get('format')!r}, expected {FORMAT!r})")
+    N, F = a["X"].shape
+    n = a["Y"].shape[1]
+    shapes_ok = (
+        a["Y"].shape[0] == N
+        and a["x_mean"].shape == (F,)
+        and a["x_std"].shape == (F,)
+        and a["y_mean"].shape == (n,)
+        and a["y_std"].shape == (n,)
+        and a["constant"].shape == (n,)
+        and a["length_scale"].shape == (n, F)
+        and a["noise"].shape == (n,)
+        and len(meta.get("axes", [])) == n
+        and len(meta.get("feature_names", [])) == F
+    )
+    if not shapes_ok:
+        raise DataError(f"{path}: array shapes do not agree with each other or with the metadata")
+    if (
+        np.any(a["x_std"] <= 0)
+        or np.any(a["y_std"] <= 0)
+        or np.any(a["constant"] <= 0)
+        or np.any(a["length_scale"] <= 0)
+        or np.any(a["noise"] < 0)
+    ):
+        raise DataError(f"{path}: scales and hyperparameters must be positive")
+    outputs = [
+        OutputGP(
+            float(a["constant"][j]),
+            a["length_scale"][j].copy(),
+            float(a["noise"][j]),
+            float(a["log_marginal_likelihood"][j]),
+        )
+        for j in range(n)
+    ]
+    model = GPModel(a["X"], a["Y"], a["x_mean"], a["x_std"], a["y_mean"], a["y_std"], outputs, meta)
+    model.solve()
+    return model
+
+
+def to_sklearn(model: GPModel):
+    """Equivalent fitted scikit-learn regressors (fixed hyperparameters), one per output."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
+    from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+    regs = []
+    for j, o in enumerate(model.outputs):
+        ls = o.length_scale if model.meta.get("ard") else float(o.length_scale[0])
+        kern = ConstantKernel(o.constant, "fixed") * RBF(ls, "fixed") + WhiteKernel(o.noise, "fixed")
+        regs.append(
+            GaussianProcessRegressor(kernel=kern, optimizer=None, normalize_y=False).fit(model.Xn, model.Yn[:, j])
+        )
+    return regs
+
+
+class SklearnCompensator:
+    """The naive per-step predictor: scikit-learn ``predict(return_std=True)`` every step."""
+
+    def __init__(self, model: GPModel):
+        self.model = model
+        self.regs = to_sklearn(model)
+
+    def prepare(self, n: int) -> None:
+        self._writer = FeatureWriter(self.model.meta["features"], n)
+        self._feat = np.zeros((1, self._writer.size))
+
+    def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
+        m = self.model
+        self._writer.write(x, self._feat[0])
+        xn = (self._feat - m.x_mean) / m.x_std
+        for j, reg in enumerate(self.regs):
+            mu, sd = reg.predict(xn, return_std=True)
+            mean_out[j] = mu[0] * m.y_std[j] + m.y_mean[j]
+            var_out[j] = sd[0] ** 2 * m.y_std[j] ** 2
