@@ -342,11 +342,7 @@ def _broadcast(obj: Any, n: int, source: str, path: str) -> Any:
         if dataclasses.is_dataclass(value):
             changes[f.name] = _broadcast(value, n, source, sub)
         elif (
-            isinstance(value, list)
-            and value
-            and isinstance(value[0], float)
-            and _is_vec(tp)
-            and f.metadata.get("per_axis", True)
+            isinstance(value, list) and value and isinstance(value[0], float) and _is_vec(tp) and f.metadata.get("per_axis", True)
         ):
             if len(value) == 1:
                 changes[f.name] = value * n

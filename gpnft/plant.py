@@ -158,12 +158,8 @@ class Plant:
         if self.n != scenario.n:
             raise ValueError(f"{scenario.source}: the model has {self.n} DoF but {scenario.n} axes are named")
         self.kind = kind
-        self.chaser_body = (
-            mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "chaser") if kind == "cw_chaser" else -1
-        )
-        self.payload_body = (
-            mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "payload") if payload is not None else -1
-        )
+        self.chaser_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "chaser") if kind == "cw_chaser" else -1
+        self.payload_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "payload") if payload is not None else -1
         lo = self.model.actuator_ctrlrange[:, 0].copy()
         hi = self.model.actuator_ctrlrange[:, 1].copy()
         limited = self.model.actuator_ctrllimited.astype(bool)

@@ -93,9 +93,7 @@ def _log_geoms(rec, model: mujoco.MjModel, root: str, alpha: float | None = None
             recording=rec,
         )
         if gtype == mujoco.mjtGeom.mjGEOM_CAPSULE:
-            shape = rr.Capsules3D(
-                lengths=[2 * size[1]], radii=[size[0]], translations=[[0, 0, -size[1]]], colors=[colour]
-            )
+            shape = rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]], translations=[[0, 0, -size[1]]], colors=[colour])
         elif gtype == mujoco.mjtGeom.mjGEOM_BOX:
             shape = rr.Boxes3D(half_sizes=[size], colors=[colour], fill_mode="solid")
         elif gtype == mujoco.mjtGeom.mjGEOM_SPHERE:
@@ -116,9 +114,7 @@ def _animate(rec, model, root: str, bodies: list[int], t: np.ndarray, xpos: np.n
         rr.send_columns(
             f"{root}/bodies/{bname}",
             indexes=[rr.TimeColumn(TIMELINE, duration=t)],
-            columns=rr.Transform3D.columns(
-                translation=np.ascontiguousarray(xpos[:, b]), quaternion=_quat_xyzw(xquat[:, b])
-            ),
+            columns=rr.Transform3D.columns(translation=np.ascontiguousarray(xpos[:, b]), quaternion=_quat_xyzw(xquat[:, b])),
             recording=rec,
         )
 

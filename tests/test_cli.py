@@ -12,9 +12,7 @@ from gpnft.cli import app
 runner = CliRunner()
 
 
-@pytest.mark.parametrize(
-    "config,controller,axes", [("arm", "nfttsm", ["j1", "j2"]), ("rendezvous", "pid", ["x", "y", "z"])]
-)
+@pytest.mark.parametrize("config,controller,axes", [("arm", "nfttsm", ["j1", "j2"]), ("rendezvous", "pid", ["x", "y", "z"])])
 def test_run_writes_metrics_and_a_valid_recording(tmp_path, arm_path, config, controller, axes):
     cfg = arm_path.parent / f"{config}.yaml"
     res = runner.invoke(app, ["run", str(cfg), "-c", controller, "--out", str(tmp_path), "--duration", "1.0", "-q"])

@@ -41,9 +41,7 @@ def test_labels_are_the_lumped_disturbance(small, arm):
     t = d.X[:, names.index("t")]
     for i in range(5):
         H, b = plant.true_mass_and_bias(q[i], qd[i])
-        ud = np.array(
-            [np.sin(t[i]) + 0.25 * np.sin(np.pi * t[i]), 0.5 * np.cos(2 * t[i]) + 0.25 * np.sin(np.pi * t[i])]
-        )
+        ud = np.array([np.sin(t[i]) + 0.25 * np.sin(np.pi * t[i]), 0.5 * np.cos(2 * t[i]) + 0.25 * np.sin(np.pi * t[i])])
         H0 = np.zeros((2, 2))
         plant.nominal.mass_and_bias(q[i], qd[i], H0, np.zeros(2))
         u = np.linalg.solve(np.linalg.inv(H0), qdd[i] - d.Y[i])  # recover u from the label
@@ -111,16 +109,12 @@ def test_wrong_model_is_refused(small, tmp_path, rdv):
     sc, ds, _ = small
     model = train_gp(ds.X, ds.Y, ds.meta, holdout=0.0, log=lambda *_: None)
     path = save_gp(model, tmp_path / "m.npz")
-    with pytest.raises(
-        DataError, match=r"model cannot be used here: it was trained for scenario 'arm', not 'rendezvous'"
-    ):
+    with pytest.raises(DataError, match=r"model cannot be used here: it was trained for scenario 'arm', not 'rendezvous'"):
         load_gp(path).check_compatible(rdv, str(path))
     import dataclasses
 
     other = dataclasses.replace(sc, gp=dataclasses.replace(sc.gp, features=["qd", "q"]))
-    with pytest.raises(
-        DataError, match=r"its inputs are \['qdd', 'qd', 'q', 't'\], the scenario's gp.features \['qd', 'q'\]"
-    ):
+    with pytest.raises(DataError, match=r"its inputs are \['qdd', 'qd', 'q', 't'\], the scenario's gp.features \['qd', 'q'\]"):
         load_gp(path).check_compatible(other, str(path))
 
 

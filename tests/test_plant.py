@@ -125,9 +125,9 @@ def test_payload_is_a_body_whose_mass_mujoco_sees(arm):
     # a tip point mass m_l adds m_l (l1^2 + l2^2 + 2 l1 l2 cos q2) to H11
     q = np.array([0.2, 0.9])
     H_with, _ = plant.true_mass_and_bias(q, np.zeros(2))
-    H_without, _ = Plant(
-        dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, payload_mass=None))
-    ).true_mass_and_bias(q, np.zeros(2))
+    H_without, _ = Plant(dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, payload_mass=None))).true_mass_and_bias(
+        q, np.zeros(2)
+    )
     l1, l2 = 0.35, 0.31
     inertia = 0.4 * 1.4 * 0.03**2
     expected = 1.4 * (l1**2 + l2**2 + 2 * l1 * l2 * np.cos(q[1])) + inertia

@@ -73,9 +73,7 @@ def _subsample(m: int, samples: int, rng: np.random.Generator) -> np.ndarray:
     return np.minimum((edges[:-1] + rng.random(samples) * np.diff(edges)).astype(int), m - 1)
 
 
-def collect_rollout(
-    sc: Scenario, samples: int, seed: int, controller, progress: Callable[[int], None] | None = None
-) -> Dataset:
+def collect_rollout(sc: Scenario, samples: int, seed: int, controller, progress: Callable[[int], None] | None = None) -> Dataset:
     from ..simulate import simulate
 
     ro = simulate(sc, controller, progress=progress, record_scene=False)

@@ -273,11 +273,13 @@ def train_gp(
         line = f"  {axis}: c = {c:.4g}, length-scale = {ls_text}, noise = {w:.3g}, log ML = {lml:.2f}"
         if n_test:
             line += (
-                f"; held-out RMSE = {score['rmse']:.4g} (RMS d = {score['rms_truth']:.4g}), "
-                f"R^2 vs 0 = {score['r2_vs_zero']:.6f}"
+                f"; held-out RMSE = {score['rmse']:.4g} (RMS d = {score['rms_truth']:.4g}), R^2 vs 0 = {score['r2_vs_zero']:.6f}"
             )
         if at_bounds:
-            line += f"\n      at a bound: {', '.join(at_bounds)} (a length-scale at its upper bound: that input is unused; noise at its floor: the labels are noise-free)"
+            line += (
+                f"\n      at a bound: {', '.join(at_bounds)}"
+                " (length-scale at its upper bound: input unused; noise at its floor: labels are noise-free)"
+            )
             score["at_bounds"] = at_bounds
         log(line + f" [{score['fit_s']:.1f} s]")
     model = GPModel(
@@ -426,9 +428,7 @@ def to_sklearn(model: GPModel):
     for j, o in enumerate(model.outputs):
         ls = o.length_scale if model.meta.get("ard") else float(o.length_scale[0])
         kern = ConstantKernel(o.constant, "fixed") * RBF(ls, "fixed") + WhiteKernel(o.noise, "fixed")
-        regs.append(
-            GaussianProcessRegressor(kernel=kern, optimizer=None, normalize_y=False).fit(model.Xn, model.Yn[:, j])
-        )
+        regs.append(GaussianProcessRegressor(kernel=kern, optimizer=None, normalize_y=False).fit(model.Xn, model.Yn[:, j]))
     return regs
 
 
