@@ -51,7 +51,7 @@ controllers:
     kp: [100.0, 100.0, 100.0]
     ki: [0.01, 0.01, 0.01]
     kd: [250.0, 250.0, 250.0]
-  eso_ntsm:
+  eso_ntsm:                 # our gains (the paper runs (41) only on the arm)
     sigma: 0.5
     gamma: 1.28
     K1: [0.5, 0.5, 0.5]
@@ -60,13 +60,13 @@ controllers:
     observer_bandwidth: 2.0
     xi: 0.0
     eps: 0.01
-  anftsm:
+  anftsm:                   # our gains: the arm's k1 = k2 = 1 ask for ~200 m/s at 80 m
     xi1: 1.6666666666666667
     xi2: 2.0
     varsigma: 0.0
-    k1: 1.0
-    k2: 1.0
-    k: [0.5, 0.5, 0.5]
+    k1: 0.01
+    k2: 20.0
+    k: [0.1, 0.1, 0.1]
     lambda0: 0.0001
     lambda1: 0.0001
     lambda2: 0.0001

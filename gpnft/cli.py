@@ -221,6 +221,43 @@ def train(
         _fail(str(exc))
 
 
+@app.command()
+def compare(
+    config: Path = typer.Argument(..., help="Scenario YAML"),
+    out: Path = typer.Option(..., "--out", "-o", help="Output folder"),
+    controllers: str | None = typer.Option(None, "--controllers", help="Comma-separated names (default: all that apply)"),
+    model: Path | None = typer.Option(None, "--model", "-m", help="GP model for gp-nfttsm"),
+    duration: float | None = typer.Option(None, help="Override simulation.duration (s)"),
+    set_: list[str] = typer.Option([], "--set", help="Override any field: section.field=value"),
+    record: bool = typer.Option(True, "--record/--no-record", help="Write compare.rrd"),
+    open_: bool = typer.Option(False, "--open", help="Open compare.rrd in the Rerun viewer"),
+    quiet: bool = typer.Option(False, "--quiet", "-q"),
+) -> None:
+    """Run several controllers on one scenario: table.md, table.csv, per-controller metrics, compare.rrd."""
+    from .compare import compare as run_compare
+    from .compare import default_controllers
+    from .metrics import markdown_table
+
+    try:
+        sc = _load(config, set_, duration)
+        if controllers:
+            names = [c.strip() for c in controllers.split(",") if c.strip()]
+        else:
+            names, skipped = default_controllers(sc, model is not None)
+            for note in skipped:
+                typer.echo(note)
+        results = run_compare(sc, names, out, model, record, lambda total, label: _Progress(total, label, quiet))
+        typer.echo(markdown_table([r.metrics for r in results]))
+        typer.echo(f"wrote {out / 'table.md'}, {out / 'table.csv'}" + (f", {out / 'compare.rrd'}" if record else ""))
+        if record and open_:
+            open_viewer(out / "compare.rrd")
+        failed = [r.metrics["controller"] for r in results if not r.rollout.ok]
+        if failed:
+            _fail(f"these runs did not finish: {', '.join(failed)} (see their metrics.json status)")
+    except GpnftError as exc:
+        _fail(str(exc))
+
+
 def main() -> None:
     app()
 

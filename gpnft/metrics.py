@@ -18,12 +18,22 @@ def convergence_time(t: np.ndarray, err: np.ndarray, threshold: float) -> float 
     return float(t[last + 1])
 
 
+CHATTER_WINDOW = 0.02  # s, moving-average window separating chattering from the control's trend
+
+
 def chattering(u: np.ndarray, dt: float) -> float:
-    """Total variation of u per second over the second half of the run (N/s or N m/s)."""
+    """RMS of u minus its centred moving average (window CHATTER_WINDOW), over the second half.
+
+    In the units of u (N m or N): a smooth control scores ~0, a switching one about its
+    switching amplitude.
+    """
     half = u[len(u) // 2 :]
-    if len(half) < 2:
+    w = max(3, int(round(CHATTER_WINDOW / dt)) | 1)
+    if len(half) <= w:
         return 0.0
-    return float(np.abs(np.diff(half)).sum() / (dt * (len(half) - 1)))
+    trend = np.convolve(half, np.ones(w) / w, mode="valid")
+    r = w // 2
+    return float(np.sqrt(np.mean((half[r : len(half) - r] - trend) ** 2)))
 
 
 def compute_metrics(ro: Rollout) -> dict:
@@ -46,7 +56,7 @@ def compute_metrics(ro: Rollout) -> dict:
             "chattering": chattering(ro.u[:, j], dt),
         }
         if np.all(np.isfinite(ro.mu[:, j])) and np.any(ro.mu[:, j] != 0.0):
-            a.update(prediction_quality(ro.d_true[:, j], ro.mu[:, j], ro.var[:, j]))
+            a.update(estimate_quality(ro.d_true[:, j], ro.mu[:, j], ro.var[:, j]))
         axes[name] = a
     return {
         "scenario": sc.name,
@@ -64,16 +74,21 @@ def compute_metrics(ro: Rollout) -> dict:
     }
 
 
-def prediction_quality(truth: np.ndarray, mean: np.ndarray, var: np.ndarray) -> dict:
-    """RMSE of the GP mean against the true d, its ratio to RMS(d), and 2-sigma coverage."""
+def estimate_quality(truth: np.ndarray, mean: np.ndarray, var: np.ndarray) -> dict:
+    """How well the controller's estimate μ of d (GP mean, or ESO state z3) matches the true d.
+
+    d_rmse: RMSE of μ against the true d; d_rmse_ratio: that over RMS(d) (1 = no better than
+    predicting zero); d_in_2sigma: fraction of steps with |μ - d| <= 2σ (None without a variance).
+    """
     err = mean - truth
     rmse = float(np.sqrt(np.mean(err**2)))
     rms = float(np.sqrt(np.mean(truth**2)))
+    has_var = bool(np.any(var > 0))
     std = np.sqrt(np.maximum(var, 0.0))
     return {
-        "gp_rmse": rmse,
-        "gp_rmse_ratio": rmse / rms if rms > 0 else None,
-        "gp_in_2sigma": float(np.mean(np.abs(err) <= 2.0 * std)),
+        "d_rmse": rmse,
+        "d_rmse_ratio": rmse / rms if rms > 0 else None,
+        "d_in_2sigma": float(np.mean(np.abs(err) <= 2.0 * std)) if has_var else None,
     }
 
 
@@ -91,10 +106,10 @@ def format_table(metrics: dict) -> str:
             f"{name:<6}{a['IAE']:>11.4g}{a['ITAE']:>11.4g}{_fmt_t(a['Tp']):>9}{_fmt_t(a['Tv']):>9}"
             f"{a['e_ss']:>11.3g}{a['ev_ss']:>11.3g}{a['max_abs_u']:>10.4g}"
         )
-        if "gp_rmse" in a:
+        if "d_rmse" in a:
+            band = "" if a["d_in_2sigma"] is None else f", {100 * a['d_in_2sigma']:.1f}% of steps inside +/-2 sigma"
             lines.append(
-                f"{'':<6}GP: RMSE {a['gp_rmse']:.4g} ({_fmt_ratio(a['gp_rmse_ratio'])} of RMS d), "
-                f"{100 * a['gp_in_2sigma']:.1f}% of steps inside +/-2 sigma"
+                f"{'':<6}estimate of d: RMSE {a['d_rmse']:.4g} ({_fmt_ratio(a['d_rmse_ratio'])} of RMS d){band}"
             )
     lines.append(f"|e(T)| = {metrics['e_ss_norm']:.4g}, |e'(T)| = {metrics['ev_ss_norm']:.4g}")
     return "\n".join(lines)
@@ -130,6 +145,6 @@ def markdown_table(all_metrics: list[dict]) -> str:
     lines.append("")
     lines.append(
         f"Tp / Tv: last time |δ1| > {_fmt_list(th['position'])} / |δ2| > {_fmt_list(th['velocity'])}; "
-        "e_ss, ev_ss: |δ1|, |δ2| at the end; chattering: total variation of u per second over the second half."
+        "e_ss, ev_ss: |δ1|, |δ2| at the end; chattering: RMS of u minus its 20 ms moving average over the second half."
     )
     return "\n".join(lines)

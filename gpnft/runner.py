@@ -61,6 +61,9 @@ def run_controller(
     progress: Callable[[int], None] | None = None,
 ) -> RunResult:
     ro = simulate(scenario, controller, plant=plant, duration=duration, progress=progress)
+    compensator = getattr(controller, "compensator", None)
+    if compensator is not None and hasattr(compensator, "info"):
+        ro.extras["gp"] = compensator.info()
     return RunResult(ro, compute_metrics(ro))
 
 

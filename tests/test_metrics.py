@@ -20,8 +20,11 @@ def test_iae_of_exponential_decay(arm):
     assert abs(np.sum(t * np.abs(2.0 * np.exp(-t))) * dt - 2.0) < 2e-4
 
 
-def test_chattering_of_a_square_wave():
+def test_chattering_of_a_switching_and_a_smooth_control():
     dt = 0.001
-    u = np.tile([1.0, -1.0], 1000)
-    assert chattering(u, dt) == 2.0 / dt
-    assert chattering(np.ones(100), dt) == 0.0
+    t = np.arange(0, 4, dt)
+    smooth = 5 * np.sin(t)
+    # ±0.3 switching every step on top of the smooth trend: RMS ~0.3 (window 21: mean of ±0.3 is ±0.3/21)
+    switching = smooth + 0.3 * np.where(np.arange(len(t)) % 2 == 0, 1.0, -1.0)
+    assert chattering(smooth, dt) < 1e-4  # the 20 ms moving average lags a 5 sin(t) by ~(w dt)^2 5 / 24
+    assert abs(chattering(switching, dt) - 0.3 * (1 - 1 / 21)) < 1e-3

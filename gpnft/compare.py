@@ -1,0 +1,81 @@
+"""Run several controllers on one scenario and tabulate them side by side."""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from pathlib import Path
+from typing import Callable
+
+from .config import Scenario
+from .errors import GpnftError
+from .metrics import METRIC_COLUMNS, markdown_table
+from .plant import Plant
+from .runner import RunResult, make_controller, run_controller, write_json
+
+
+def default_controllers(sc: Scenario, has_model: bool) -> tuple[list[str], list[str]]:
+    """Controllers that apply to the scenario, and notes on those skipped."""
+    names, skipped = [], []
+    for name in ("gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid"):
+        if name == "gp-nfttsm" and not has_model:
+            skipped.append("gp-nfttsm skipped: it needs a trained model (--model MODEL.npz)")
+            continue
+        if name in ("eso-ntsm", "anftsm") and getattr(sc.controllers, name.replace("-", "_")) is None:
+            skipped.append(f"{name} skipped: controllers.{name.replace('-', '_')} is not in {sc.source}")
+            continue
+        names.append(name)
+    return names, skipped
+
+
+def table_csv(all_metrics: list[dict]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["controller", "axis", *METRIC_COLUMNS, "status"])
+    for m in all_metrics:
+        for axis, a in m["axes"].items():
+            w.writerow([m["controller"], axis, *("" if a[c] is None else f"{a[c]:.6g}" for c in METRIC_COLUMNS), m["status"]])
+    return buf.getvalue()
+
+
+def _write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def compare(
+    sc: Scenario,
+    controllers: list[str],
+    out: Path,
+    model_path: str | Path | None = None,
+    record: bool = True,
+    progress_factory: Callable[[int, str], Callable[[int], None]] | None = None,
+) -> list[RunResult]:
+    """Run each controller, write <out>/<c>/metrics.json, table.md, table.csv and compare.rrd."""
+    if not controllers:
+        raise GpnftError("no controller to compare")
+    built = [make_controller(name, sc, model_path) for name in controllers]  # fail before running any
+    plant = Plant(sc)
+    steps = int(round(sc.simulation.duration / sc.simulation.dt))
+    results = []
+    for ctrl in built:
+        bar = progress_factory(steps, f"{sc.name}/{ctrl.name}") if progress_factory else None
+        try:
+            res = run_controller(sc, ctrl, plant=plant, progress=bar)
+        finally:
+            if bar is not None and hasattr(bar, "close"):
+                bar.close()
+        write_json(out / ctrl.name / "metrics.json", res.metrics)
+        results.append(res)
+    metrics = [r.metrics for r in results]
+    md = f"# {sc.name}: {', '.join(controllers)}\n\n{markdown_table(metrics)}\n"
+    _write_text(out / "table.md", md)
+    _write_text(out / "table.csv", table_csv(metrics))
+    if record:
+        from .recording import write_recording
+
+        gp_info = next((r.rollout.extras["gp"] for r in results if "gp" in r.rollout.extras), None)
+        write_recording(out / "compare.rrd", [r.rollout for r in results], plant.model, md, gp_info)
+    return results

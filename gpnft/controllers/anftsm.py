@@ -1,0 +1,98 @@
+"""Baseline (42): adaptive non-singular fast terminal sliding mode (SPEC section 6).
+
+    s = δ1 + k1 sig^ξ2(δ1) + k2 sig^ξ1(δ2)
+    u = H0 q_d'' + C0 q' + g0 - H0 (1/(ξ1 k2)) (1 + ξ2 k1 |δ1|^(ξ2-1)) sig^(2-ξ1)(δ2)
+        - H0 [k s + (b̂0 + b̂1 |q| + b̂2 |q'|² + ς) sgn(s)]
+    b̂0' = λ0 |s| |δ2|^(ξ2-1),  b̂1' = λ1 |s| |δ2|^(ξ2-1) |q|,  b̂2' = λ2 |s| |δ2|^(ξ2-1) |q'|²
+
+sgn is sign(s) as printed, or sat(s/φ) with a boundary layer φ = ``boundary_layer`` > 0.
+The adaptive gains are integrated with explicit Euler; their rates are >= 0 by construction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+
+import numpy as np
+
+from ..config import ANFTSMConfig
+from .base import Controller, StepInput
+
+
+class ANFTSM(Controller):
+    name = "anftsm"
+
+    def __init__(self, cfg: ANFTSMConfig):
+        self.cfg = cfg
+
+    def reset(self, n, dt, u_low, u_high):
+        super().reset(n, dt, u_low, u_high)
+        self.k = np.asarray(self.cfg.k, float)
+        self.b0 = np.zeros(n)
+        self.b1 = np.zeros(n)
+        self.b2 = np.zeros(n)
+        self._b = {k: np.zeros(n) for k in "d1 d2 a1 a2 sg1 sg2 v tmp gain sw aq aqd2 rate".split()}
+
+    def compute(self, x: StepInput, u: np.ndarray) -> None:
+        c, b = self.cfg, self._b
+        d1, d2, a1, a2, sg1, sg2, v, tmp = (b[k] for k in ("d1", "d2", "a1", "a2", "sg1", "sg2", "v", "tmp"))
+        gain, sw, aq, aqd2, rate = (b[k] for k in ("gain", "sw", "aq", "aqd2", "rate"))
+        np.subtract(x.q, x.qr, out=d1)
+        np.subtract(x.qd, x.qrd, out=d2)
+        np.abs(d1, out=a1)
+        np.abs(d2, out=a2)
+        np.sign(d1, out=sg1)
+        np.sign(d2, out=sg2)
+        s = self.s
+        np.power(a1, c.xi2, out=s)
+        s *= sg1
+        s *= c.k1
+        np.power(a2, c.xi1, out=tmp)
+        tmp *= sg2
+        tmp *= c.k2
+        s += tmp
+        s += d1
+        # v = q_d'' - (1/(ξ1 k2)) (1 + ξ2 k1 |δ1|^(ξ2-1)) sig^(2-ξ1)(δ2) - [k s + gain sgn(s)]
+        np.power(a1, c.xi2 - 1.0, out=v)
+        v *= c.xi2 * c.k1
+        v += 1.0
+        np.power(a2, 2.0 - c.xi1, out=tmp)
+        tmp *= sg2
+        v *= tmp
+        v *= -1.0 / (c.xi1 * c.k2)
+        v += x.qrdd
+        np.abs(x.q, out=aq)
+        np.multiply(x.qd, x.qd, out=aqd2)
+        np.multiply(self.b1, aq, out=gain)
+        gain += self.b0
+        np.multiply(self.b2, aqd2, out=tmp)
+        gain += tmp
+        gain += c.varsigma
+        if c.boundary_layer > 0:
+            np.multiply(s, 1.0 / c.boundary_layer, out=sw)
+            np.clip(sw, -1.0, 1.0, out=sw)
+        else:
+            np.sign(s, out=sw)
+        sw *= gain
+        np.multiply(self.k, s, out=tmp)
+        sw += tmp
+        v -= sw
+        np.dot(x.H0, v, out=u)
+        u += x.bias0
+        np.clip(u, self.u_low, self.u_high, out=u)
+        # adaptation: rate = dt |s| |δ2|^(ξ2-1)
+        np.abs(s, out=rate)
+        np.power(a2, c.xi2 - 1.0, out=tmp)
+        rate *= tmp
+        rate *= self.dt
+        np.multiply(rate, c.lambda0, out=tmp)
+        self.b0 += tmp
+        np.multiply(rate, aq, out=tmp)
+        tmp *= c.lambda1
+        self.b1 += tmp
+        np.multiply(rate, aqd2, out=tmp)
+        tmp *= c.lambda2
+        self.b2 += tmp
+
+    def params(self) -> dict:
+        return {"law": "ANFTSM (42)", **asdict(self.cfg)}
