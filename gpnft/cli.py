@@ -258,6 +258,28 @@ def compare(
         _fail(str(exc))
 
 
+@app.command()
+def reproduce(
+    out: Path = typer.Option(Path("runs/reproduce"), "--out", "-o", help="Output folder"),
+    ablation: bool = typer.Option(True, "--ablation/--no-ablation", help="Also train on the paper's inputs [q'', q', q]"),
+    robustness: bool = typer.Option(True, "--robustness/--no-robustness", help="Also run the robustness scenarios"),
+    quiet: bool = typer.Option(False, "--quiet", "-q"),
+) -> None:
+    """From nothing: collect -> train -> compare for both benchmarks; writes OUT/report.md."""
+    from .reproduce import reproduce as run_reproduce
+
+    try:
+        run_reproduce(
+            out,
+            log=typer.echo,
+            progress_factory=lambda total, label: _Progress(total, label, quiet),
+            ablation=ablation,
+            robustness=robustness,
+        )
+    except GpnftError as exc:
+        _fail(str(exc))
+
+
 def main() -> None:
     app()
 

@@ -196,8 +196,10 @@ class Scenario:
     metrics: MetricsConfig
     gp: GPConfig = field(default_factory=GPConfig)
     collect: CollectConfig = field(default_factory=CollectConfig)
+    extends: str | None = None
     source: str = "<memory>"
     raw: dict = field(default_factory=dict, compare=False, repr=False)
+    lineage: list[str] = field(default_factory=list)
 
     @property
     def n(self) -> int:
@@ -307,7 +309,7 @@ def _build(cls: type, data: Any, source: str, path: str) -> Any:
     if not isinstance(data, dict):
         raise ConfigError(source, path or "<top>", f"expected a mapping, got {data!r}")
     hints = typing.get_type_hints(cls)
-    fields = {f.name: f for f in dataclasses.fields(cls) if f.name not in ("source", "raw")}
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.name not in ("source", "raw", "lineage")}
     unknown = sorted(set(data) - set(fields))
     if unknown:
         where = f"{path}.{unknown[0]}" if path else unknown[0]
@@ -437,9 +439,15 @@ def set_override(data: dict, assignment: str, source: str) -> None:
         raise ConfigError(source, key, f"cannot read value {text!r}") from None
 
 
-def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
-    """Read and validate a scenario YAML file; ``overrides`` are ``field.path=value`` strings."""
-    path = Path(path)
+def _deep_merge(base: dict, top: dict) -> dict:
+    out = dict(base)
+    for k, v in top.items():
+        out[k] = _deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _read_raw(path: Path, chain: tuple[str, ...] = ()) -> tuple[dict, list[str]]:
+    """Read a YAML mapping, resolving ``extends: other.yaml`` (relative to the file) by a deep merge."""
     source = str(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -453,9 +461,34 @@ def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ())
         raise ConfigError(source, where, "not valid YAML") from None
     if not isinstance(data, dict):
         raise ConfigError(source, "<top>", "expected a mapping of sections")
+    lineage = [str(data.get("name", path.stem))]
+    base_name = data.get("extends")
+    if base_name is not None:
+        if not isinstance(base_name, str):
+            raise ConfigError(source, "extends", "expected the file name of a base scenario")
+        base_path = (path.parent / base_name).resolve()
+        if str(base_path) in chain:
+            raise ConfigError(source, "extends", f"circular: {base_name} extends this file again")
+        base, base_lineage = _read_raw(base_path, chain + (str(path.resolve()),))
+        base.pop("extends", None)
+        data = _deep_merge(base, data)
+        lineage += base_lineage
+    return data, lineage
+
+
+def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
+    """Read and validate a scenario YAML file; ``overrides`` are ``field.path=value`` strings.
+
+    A file may start from another with ``extends: base.yaml``; its fields are merged over the
+    base's, and a GP model trained for the base is accepted by it (``Scenario.lineage``).
+    """
+    path = Path(path)
+    source = str(path)
+    data, lineage = _read_raw(path)
     for ov in overrides:
         set_override(data, ov, source)
-    return scenario_from_dict(data, source)
+    sc = scenario_from_dict(data, source)
+    return dataclasses.replace(sc, lineage=[sc.name, *lineage[1:]])
 
 
 def models_dir() -> Path:

@@ -108,9 +108,7 @@ def format_table(metrics: dict) -> str:
         )
         if "d_rmse" in a:
             band = "" if a["d_in_2sigma"] is None else f", {100 * a['d_in_2sigma']:.1f}% of steps inside +/-2 sigma"
-            lines.append(
-                f"{'':<6}estimate of d: RMSE {a['d_rmse']:.4g} ({_fmt_ratio(a['d_rmse_ratio'])} of RMS d){band}"
-            )
+            lines.append(f"{'':<6}estimate of d: RMSE {a['d_rmse']:.4g} ({_fmt_ratio(a['d_rmse_ratio'])} of RMS d){band}")
     lines.append(f"|e(T)| = {metrics['e_ss_norm']:.4g}, |e'(T)| = {metrics['ev_ss_norm']:.4g}")
     return "\n".join(lines)
 

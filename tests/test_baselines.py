@@ -76,8 +76,9 @@ def test_anftsm_adaptive_gains_never_decrease_and_stay_finite(arm):
 
 def test_anftsm_cancels_the_nominal_model(arm):
     """At zero error with δ2 = 0 the law is the nominal inverse dynamics H0 q_d'' + C0 q' + g0."""
-    cfg = ANFTSMConfig(xi1=5 / 3, xi2=2.0, varsigma=0.5, k1=1.0, k2=1.0, k=[250.0, 250.0], lambda0=0.01,
-                       lambda1=0.01, lambda2=0.01)
+    cfg = ANFTSMConfig(
+        xi1=5 / 3, xi2=2.0, varsigma=0.5, k1=1.0, k2=1.0, k=[250.0, 250.0], lambda0=0.01, lambda1=0.01, lambda2=0.01
+    )
     ctrl = ANFTSM(cfg)
     ctrl.reset(2, 1e-3, np.full(2, -np.inf), np.full(2, np.inf))
     x = StepInput(2)

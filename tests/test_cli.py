@@ -64,3 +64,91 @@ def test_divergence_stops_with_a_message_and_writes_what_it_has(tmp_path, arm_pa
     assert "diverged at t =" in res.output
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["status"].startswith("diverged") and m["steps"] < 400
+
+
+def test_collect_train_run_compare_end_to_end(tmp_path, arm_path):
+    data, model = tmp_path / "d.npz", tmp_path / "m.npz"
+    res = runner.invoke(
+        app,
+        [
+            "collect",
+            str(arm_path),
+            "--out",
+            str(data),
+            "--samples",
+            "80",
+            "--rounds",
+            "2",
+            "--set",
+            "simulation.duration=1.0",
+            "-q",
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    assert "wrote" in res.output and data.exists()
+    res = runner.invoke(app, ["train", str(data), "--out", str(model), "--holdout", "0.25"])
+    assert res.exit_code == 0, res.output
+    assert "held-out RMSE" in res.output and "log ML" in res.output
+    res = runner.invoke(
+        app,
+        ["run", str(arm_path), "-c", "gp-nfttsm", "-m", str(model), "--duration", "1.0", "--out", str(tmp_path / "run"), "-q"],
+    )
+    assert res.exit_code == 0, res.output
+    m = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert {"d_rmse", "d_rmse_ratio", "d_in_2sigma"} <= set(m["axes"]["j1"])
+    res = runner.invoke(
+        app,
+        [
+            "compare",
+            str(arm_path),
+            "--model",
+            str(model),
+            "--duration",
+            "1.0",
+            "--out",
+            str(tmp_path / "cmp"),
+            "-q",
+            "--no-record",
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    header = (tmp_path / "cmp" / "table.csv").read_text().splitlines()[0]
+    assert header == "controller,axis,IAE,ITAE,Tp,Tv,e_ss,ev_ss,effort_u2,max_abs_u,chattering,status"
+    rows = (tmp_path / "cmp" / "table.csv").read_text().splitlines()[1:]
+    assert [r.split(",")[0] for r in rows[::2]] == ["gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid"]
+    for c in ("gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid"):
+        assert (tmp_path / "cmp" / c / "metrics.json").exists()
+
+
+def test_model_for_another_scenario_is_refused(tmp_path, arm_path, rdv_path):
+    data, model = tmp_path / "d.npz", tmp_path / "m.npz"
+    assert (
+        runner.invoke(
+            app,
+            [
+                "collect",
+                str(arm_path),
+                "--out",
+                str(data),
+                "--samples",
+                "30",
+                "--rounds",
+                "1",
+                "--set",
+                "simulation.duration=0.3",
+                "-q",
+            ],
+        ).exit_code
+        == 0
+    )
+    assert runner.invoke(app, ["train", str(data), "--out", str(model), "--holdout", "0"]).exit_code == 0
+    res = runner.invoke(app, ["run", str(rdv_path), "-c", "gp-nfttsm", "-m", str(model), "--out", str(tmp_path / "o")])
+    assert res.exit_code == 2
+    assert res.output.strip().startswith(f"error: {model}: model cannot be used here: it was trained for scenario 'arm'")
+    assert not (tmp_path / "o").exists()
+
+
+def test_compare_without_model_skips_gp(tmp_path, rdv_path):
+    res = runner.invoke(app, ["compare", str(rdv_path), "--duration", "1.0", "--out", str(tmp_path), "-q", "--no-record"])
+    assert res.exit_code == 0, res.output
+    assert "gp-nfttsm skipped: it needs a trained model (--model MODEL.npz)" in res.output

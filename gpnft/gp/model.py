@@ -145,8 +145,10 @@ class GPModel:
     def check_compatible(self, scenario, path: str) -> None:
         m = self.meta
         problems = []
-        if m.get("scenario") != scenario.name:
-            problems.append(f"it was trained for scenario '{m.get('scenario')}', not '{scenario.name}'")
+        family = scenario.lineage or [scenario.name]
+        if m.get("scenario") not in family:
+            also = f" (or the scenarios it extends: {', '.join(family[1:])})" if len(family) > 1 else ""
+            problems.append(f"it was trained for scenario '{m.get('scenario')}', not '{scenario.name}'{also}")
         if list(m.get("axes", [])) != list(scenario.axes):
             problems.append(f"its axes are {m.get('axes')}, the scenario's {scenario.axes}")
         if list(m.get("features", [])) != list(scenario.gp.features):

@@ -1,0 +1,37 @@
+"""The paper's reported numbers (SPEC sections 6-7), for side-by-side reports. Values per axis."""
+
+from __future__ import annotations
+
+# Table 1, rendezvous (x, y, z). The PID ITAE of x and y is illegible in the paper (None).
+TABLE1 = {
+    "gp-nfttsm": {
+        "IAE": (758.9, 506.3, 393.4),
+        "ITAE": (6.1e3, 3.8e3, 3.0e3),
+        "Tp": (58.3, 65.2, 59.0),
+        "Tv": (125.6, 145.8, 123.5),
+        "e_ss_norm": 0.062,
+    },
+    "nfttsm": {
+        "IAE": (1.1e3, 779.5, 610.5),
+        "ITAE": (1.4e4, 9.2e3, 7.5e3),
+        "Tp": (72.7, 84.5, 75.4),
+        "Tv": (134.4, 143.8, 136.4),
+        "e_ss_norm": 0.122,
+    },
+    "pid": {
+        "IAE": (1.9e3, 1.4e3, 1.2e3),
+        "ITAE": (None, None, 2.5e4),
+        "Tp": (120.4, 125.3, 120.4),
+        "Tv": (143.5, 146.7, 142.8),
+        "e_ss_norm": 0.245,
+    },
+}
+
+# Table 2, two-link arm (j1, j2).
+TABLE2 = {
+    "gp-nfttsm": {"IAE": (0.1192, 0.1357), "ITAE": (0.1177, 0.0485), "Tp": (0.78, 0.75), "Tv": (0.81, 0.80)},
+    "eso-ntsm": {"IAE": (0.1567, 0.1624), "ITAE": (0.1268, 0.1043), "Tp": (0.92, 0.88), "Tv": (0.96, 0.91)},
+    "anftsm": {"IAE": (0.4819, 0.5632), "ITAE": (0.4900, 0.3798), "Tp": (4.10, 2.10), "Tv": (4.50, 2.20)},
+}
+
+PAPER_NAMES = {"gp-nfttsm": "GP-NFTTSM (25)", "nfttsm": "u_wGPR", "pid": "PID", "eso-ntsm": "(41)", "anftsm": "(42)"}
