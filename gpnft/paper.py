@@ -34,4 +34,11 @@ TABLE2 = {
     "anftsm": {"IAE": (0.4819, 0.5632), "ITAE": (0.4900, 0.3798), "Tp": (4.10, 2.10), "Tv": (4.50, 2.20)},
 }
 
-PAPER_NAMES = {"gp-nfttsm": "GP-NFTTSM (25)", "nfttsm": "u_wGPR", "pid": "PID", "eso-ntsm": "(41)", "anftsm": "(42)"}
+PAPER_NAMES = {
+    "gp-nfttsm": "GP-NFTTSM (25)",
+    "nfttsm": "u_wGPR",
+    "pid": "PID",
+    "eso-ntsm": "(41)",
+    "anftsm": "(42)",
+    "oracle-nfttsm": "oracle: (25) with the true d, one step late",
+}

@@ -140,7 +140,7 @@ def reproduce(
     for scen in ("rendezvous", "arm"):
         sc = load_scenario(cfg / f"{scen}.yaml")
         models[scen] = _pipeline(sc, out, stages, log, progress_factory)
-        names, _ = default_controllers(sc, True)
+        names = [*default_controllers(sc, True)[0], "oracle-nfttsm"]
         res = stages.run(
             f"{scen}: compare ({', '.join(names)})",
             lambda sc=sc, names=names, scen=scen: compare(
@@ -261,8 +261,11 @@ DEVIATIONS = """## Deviations from the paper and why
   defined in the paper and is off. With the paper's printed gains and no torque limit (the paper states
   none), (41) converges in ~0.16 s at the cost of a ~2000 N m initial torque on joint 1; it then has the
   lowest IAE. The paper reports 0.92 s for it, so its (41) must have differed (gains, limits or observer).
-- **Unstated initial state**: q(0) = [1.0, 1.5] rad, q'(0) = 0; with perfect compensation it gives
-  0.80 / 0.75 s convergence, close to the paper's 0.78 / 0.75 s.
+- **Unstated initial state**: q(0) = [1.0, 1.5] rad, q'(0) = 0; with perfect compensation (the
+  `oracle-nfttsm` rows: NFTTSM fed the true d one step late, the best any GP could do) it converges in
+  about 0.80 / 0.75 s, close to the paper's 0.78 / 0.75 s, so this is very likely the paper's start.
+- **oracle-nfttsm** is ours, not the paper's: a diagnostic bound. On the rendezvous its IAE equals
+  GP-NFTTSM's, i.e. the IAE there is set by the thrust limit, not by the quality of the compensation.
 - **Thresholds**: Tp and Tv are the last times |δ1| > 1e-3 rad and |δ2| > 1e-2 rad/s (arm), 0.5 m and
   0.05 m/s (rendezvous); the paper does not state its thresholds, so Tp/Tv are comparable only roughly.
 """

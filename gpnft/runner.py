@@ -32,6 +32,10 @@ def make_controller(name: str, scenario: Scenario, model_path: str | Path | None
         gp.check_compatible(scenario, str(model_path))
         gp.variance_every = scenario.gp.variance_every
         return NFTTSM(cc.nfttsm, compensator=gp, name="gp-nfttsm")
+    if name == "oracle-nfttsm":
+        from .controllers.oracle import OneStepLateTruth
+
+        return NFTTSM(cc.nfttsm, compensator=OneStepLateTruth(), name="oracle-nfttsm")
     if name == "eso-ntsm":
         from .controllers.eso_ntsm import ESONTSM
 

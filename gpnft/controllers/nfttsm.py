@@ -62,8 +62,10 @@ class NFTTSM(Controller):
         self._b = {k: np.zeros(n) for k in names}
         self.mu[:] = 0.0
         self.var[:] = 0.0
+        self._after_step = None
         if self.compensator is not None:
             self.compensator.prepare(n)
+            self._after_step = getattr(self.compensator, "after_step", None)
 
     def compute(self, x: StepInput, u: np.ndarray) -> None:
         c, b = self.cfg, self._b
@@ -129,6 +131,8 @@ class NFTTSM(Controller):
         v -= w
         np.dot(x.H0, v, out=u)
         np.clip(u, self.u_low, self.u_high, out=u)
+        if self._after_step is not None:
+            self._after_step(x, u)
 
     def params(self) -> dict:
         return {"law": "NFTTSM (25)", **asdict(self.cfg), "compensated": self.compensator is not None}
