@@ -280,6 +280,49 @@ def reproduce(
         _fail(str(exc))
 
 
+@app.command()
+def sweep(
+    config: Path = typer.Argument(..., help="Scenario YAML"),
+    grid: list[str] = typer.Option(..., "--grid", "-g", help="field.path=v1,v2,... (repeat for a Cartesian grid)"),
+    out: Path = typer.Option(..., "--out", "-o", help="Output folder (sweep.csv)"),
+    controller: str = typer.Option("nfttsm", "--controller", "-c"),
+    model: Path | None = typer.Option(None, "--model", "-m", help="GP model for gp-nfttsm"),
+    set_: list[str] = typer.Option([], "--set", help="Fixed overrides for every run"),
+    jobs: int = typer.Option(2, "--jobs", "-j", help="Parallel processes"),
+    quiet: bool = typer.Option(False, "--quiet", "-q"),
+) -> None:
+    """Parameter study: run one controller over a grid of config values; writes OUT/sweep.csv."""
+    import os
+    import time
+
+    from .config import load_scenario
+    from .sweep import parse_grid, run_sweep, sweep_csv
+
+    try:
+        load_scenario(config, set_)  # validate the base once, before starting workers
+        axes = parse_grid(grid, str(config))
+        for key, values in axes:  # validate every value once, so no worker fails on a typo
+            for v in values:
+                load_scenario(config, [*set_, f"{key}={v}"])
+        total = 1
+        for _, v in axes:
+            total *= len(v)
+        t0 = time.perf_counter()
+        bar = _Progress(total, f"sweep ({total} runs)", quiet)
+        try:
+            results = run_sweep(config, controller, axes, model, set_, jobs, progress=bar)
+        finally:
+            bar.close()
+        out.mkdir(parents=True, exist_ok=True)
+        tmp = out / "sweep.csv.part"
+        tmp.write_text(sweep_csv(results, [k for k, _ in axes]), encoding="utf-8")
+        os.replace(tmp, out / "sweep.csv")
+        failed = [r for r in results if r["metrics"] is None or r["metrics"]["status"] != "ok"]
+        typer.echo(f"wrote {out / 'sweep.csv'}: {total} runs in {time.perf_counter() - t0:.1f} s, {len(failed)} not ok")
+    except GpnftError as exc:
+        _fail(str(exc))
+
+
 def main() -> None:
     app()
 

@@ -152,3 +152,60 @@ def test_compare_without_model_skips_gp(tmp_path, rdv_path):
     res = runner.invoke(app, ["compare", str(rdv_path), "--duration", "1.0", "--out", str(tmp_path), "-q", "--no-record"])
     assert res.exit_code == 0, res.output
     assert "gp-nfttsm skipped: it needs a trained model (--model MODEL.npz)" in res.output
+
+
+def test_sweep_grid_matches_single_runs(tmp_path, arm_path):
+    res = runner.invoke(
+        app,
+        [
+            "sweep",
+            str(arm_path),
+            "-g",
+            "controllers.nfttsm.alpha=1,3",
+            "-g",
+            "plant.actuator_limit=[40,15],[80,30]",
+            "--set",
+            "simulation.duration=0.5",
+            "--out",
+            str(tmp_path),
+            "-j",
+            "1",
+            "-q",
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    rows = (tmp_path / "sweep.csv").read_text().splitlines()
+    assert rows[0].startswith("controllers.nfttsm.alpha,plant.actuator_limit,axis,IAE")
+    assert len(rows) == 1 + 4 * 2
+    single = runner.invoke(
+        app,
+        [
+            "run",
+            str(arm_path),
+            "--duration",
+            "0.5",
+            "--set",
+            "controllers.nfttsm.alpha=3",
+            "--set",
+            "plant.actuator_limit=[80,30]",
+            "--out",
+            str(tmp_path / "one"),
+            "-q",
+            "--no-record",
+        ],
+    )
+    assert single.exit_code == 0
+    iae = json.loads((tmp_path / "one" / "metrics.json").read_text())["axes"]["j1"]["IAE"]
+    import csv
+
+    table = list(csv.DictReader((tmp_path / "sweep.csv").read_text().splitlines()))
+    row = next(
+        r for r in table if r["controllers.nfttsm.alpha"] == "3" and r["plant.actuator_limit"] == "[80, 30]" and r["axis"] == "j1"
+    )
+    assert abs(float(row["IAE"]) - iae) <= 1e-5 * iae
+
+
+def test_sweep_bad_value_is_one_line(tmp_path, arm_path):
+    res = runner.invoke(app, ["sweep", str(arm_path), "-g", "controllers.nfttsm.alpha=1,-2", "--out", str(tmp_path)])
+    assert res.exit_code == 2
+    assert res.output.strip() == f"error: {arm_path}: field 'controllers.nfttsm.alpha': must be > 0 (SPEC section 2-3 conditions)"
