@@ -41,7 +41,7 @@ controllers:
     rho6: 2.0
     eps: 0.01               # floor of |δ2| inside Δ2^-1
     K_c: [5.0, 5.0]         # our choice: the paper does not state K_c
-    k_var: 5.0              # K_GP = K_c + k_var * var (var of the standardised GP), our choice
+    k_var: 5.0              # K_GP = K_c + k_var * var, var = GP predictive variance of d in (rad/s^2)^2; our choice
     K_max: [20.0, 20.0]     # upper clip of K_GP (Assumption 3)
     D_bar: 2.3
   pid:                      # our choice (the paper runs no PID on the arm)

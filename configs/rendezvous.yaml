@@ -44,7 +44,7 @@ controllers:
     rho6: 0.2
     eps: 0.01
     K_c: [1.0, 1.0, 1.0]
-    k_var: 1.0
+    k_var: 1.0              # var in (m/s^2)^2
     K_max: [5.0, 5.0, 5.0]
     D_bar: 2.3
   pid:                      # the paper's gains

@@ -12,7 +12,9 @@ joint or axis name, e.g. ``j1`` or ``x``)::
     /control/u/<axis>/<c>          applied generalised force (N m or N)
     /disturbance/u_d/<axis>        u_d(t)
     /sliding/s/<axis>/<c>          sliding variable (sliding-mode controllers)
-    /gp/truth/<axis>/<c>           true lumped disturbance d = q'' - H0^-1 u
+    /disturbance/d/<axis>/<c>      true lumped disturbance d = q'' - H0^-1 u (every controller)
+    /observer/d_hat/<axis>/<c>     a non-GP estimate of d (ESO-NTSM's z3, the oracle)
+    /gp/truth/<axis>/<c>           true d, beside the GP of the same run
     /gp/mean/<axis>/<c>            GP mean μ
     /gp/upper|lower/<axis>/<c>     μ ± 2σ
     /world/<c>/bodies/<body>/<geom>   MuJoCo geoms, animated by the body poses
@@ -169,27 +171,33 @@ def _log_reference_scene(rec, ro: Rollout, model: mujoco.MjModel) -> None:
         _animate(rec, model, root, bodies, ro.scene_t, xpos, xquat)
 
 
+def _has_gp(ro: Rollout, j: int) -> bool:
+    return bool(np.all(np.isfinite(ro.mu[:, j])) and np.any(ro.var[:, j] > 0))
+
+
+def _has_estimate(ro: Rollout, j: int) -> bool:
+    return bool(np.all(np.isfinite(ro.mu[:, j])) and np.any(ro.mu[:, j] != 0))
+
+
 def _log_series(rec, ro: Rollout, colour, first: bool) -> None:
     c = ro.controller
     t = ro.t
     for j, a in enumerate(ro.axes):
         items = [
-            (f"/plant/q/{a}/{c}", ro.q[:, j]),
-            (f"/plant/qd/{a}/{c}", ro.qd[:, j]),
-            (f"/error/position/{a}/{c}", ro.pos_error[:, j]),
-            (f"/error/velocity/{a}/{c}", ro.vel_error[:, j]),
-            (f"/control/u/{a}/{c}", ro.u[:, j]),
+            (f"/plant/q/{a}/{c}", c, ro.q[:, j]),
+            (f"/plant/qd/{a}/{c}", c, ro.qd[:, j]),
+            (f"/error/position/{a}/{c}", c, ro.pos_error[:, j]),
+            (f"/error/velocity/{a}/{c}", c, ro.vel_error[:, j]),
+            (f"/control/u/{a}/{c}", c, ro.u[:, j]),
+            (f"/disturbance/d/{a}/{c}", f"{c} true d", ro.d_true[:, j]),
         ]
         if np.all(np.isfinite(ro.s[:, j])):
-            items.append((f"/sliding/s/{a}/{c}", ro.s[:, j]))
-        items.append((f"/gp/truth/{a}/{c}", ro.d_true[:, j]))
-        for path, values in items:
-            _style(rec, path, c, colour)
-            _series(rec, path, t, values)
-        if np.all(np.isfinite(ro.mu[:, j])) and np.any(ro.mu[:, j] != 0):
+            items.append((f"/sliding/s/{a}/{c}", c, ro.s[:, j]))
+        if _has_gp(ro, j):
             std = np.sqrt(np.maximum(ro.var[:, j], 0.0))
             light = tuple(int(0.5 * x + 127) for x in colour)
             _style(rec, f"/gp/truth/{a}/{c}", f"{c} true d", (40, 40, 40), 1.0)
+            _series(rec, f"/gp/truth/{a}/{c}", t, ro.d_true[:, j])
             for name, values, col, width in (
                 ("mean", ro.mu[:, j], colour, 2.0),
                 ("upper", ro.mu[:, j] + 2 * std, light, 0.8),
@@ -198,6 +206,11 @@ def _log_series(rec, ro: Rollout, colour, first: bool) -> None:
                 path = f"/gp/{name}/{a}/{c}"
                 _style(rec, path, f"{c} {name if name == 'mean' else name + ' 2σ'}", col, width)
                 _series(rec, path, t, values)
+        elif _has_estimate(ro, j):
+            items.append((f"/observer/d_hat/{a}/{c}", f"{c} estimate of d", ro.mu[:, j]))
+        for path, name, values in items:
+            _style(rec, path, name, colour)
+            _series(rec, path, t, values)
         if first:
             for path, values in (
                 (f"/reference/q/{a}", ro.qr[:, j]),
@@ -206,6 +219,13 @@ def _log_series(rec, ro: Rollout, colour, first: bool) -> None:
             ):
                 _style(rec, path, "reference" if "reference" in path else "u_d", (90, 90, 90), 1.0)
                 _series(rec, path, t, values)
+
+
+# default cameras: the arm's x-z plane seen from -y; the chaser's approach seen from above the track
+_EYES = {
+    "two_link_arm": {"position": [0.25, -1.0, 0.35], "look_target": [0.25, 0.0, 0.25], "eye_up": [0.0, 0.0, 1.0]},
+    "cw_chaser": {"position": [150.0, -110.0, 110.0], "look_target": [40.0, 30.0, 25.0], "eye_up": [0.0, 0.0, 1.0]},
+}
 
 
 def blueprint(axes: list[str], controllers: list[str], kind: str, with_gp: bool) -> rrb.Blueprint:
@@ -237,9 +257,19 @@ def blueprint(axes: list[str], controllers: list[str], kind: str, with_gp: bool)
             for a in axes
         ]
         tabs.append(rrb.Grid(*gp_views, name="GP vs true d"))
-    else:
-        tabs.append(per_axis("/gp/truth", "Lumped disturbance d"))
-    tabs.append(rrb.Spatial3DView(name="3D scene", origin="/world"))
+    tabs.append(
+        rrb.Grid(
+            *(
+                rrb.TimeSeriesView(
+                    name=f"Lumped disturbance {a}", origin="/", contents=[f"/disturbance/d/{a}/**", f"/observer/d_hat/{a}/**"]
+                )
+                for a in axes
+            ),
+            name="Lumped disturbance d",
+        )
+    )
+    eye = _EYES.get(kind)
+    tabs.append(rrb.Spatial3DView(name="3D scene", origin="/world", eye_controls=rrb.EyeControls3D(**eye) if eye else None))
     docs = [
         rrb.TextDocumentView(name="Metrics", origin="/docs/metrics"),
         rrb.TextDocumentView(name="Scenario", origin="/docs/scenario"),
@@ -265,7 +295,7 @@ def write_recording(
     tmp = path.with_name(path.name + ".part")
     first = rollouts[0]
     controllers = [ro.controller for ro in rollouts]
-    with_gp = any(np.any(np.isfinite(ro.mu) & (ro.mu != 0)) for ro in rollouts)
+    with_gp = any(_has_gp(ro, j) for ro in rollouts for j in range(len(ro.axes)))
     bp = blueprint(first.axes, controllers, first.scenario.plant.kind, with_gp)
     rec = rr.RecordingStream(application_id, recording_id=f"{first.scenario.name}-{'-'.join(controllers)}")
     rec.save(str(tmp), default_blueprint=bp)

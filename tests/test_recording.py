@@ -53,7 +53,7 @@ def test_compare_recording_structure(tmp_path, request, scenario):
     rows, static, batches, views, reader = read(path)
     for c in ("nfttsm", "pid"):
         for ax in sc.axes:
-            for quantity in ("plant/q", "error/position", "error/velocity", "control/u", "gp/truth"):
+            for quantity in ("plant/q", "error/position", "error/velocity", "control/u", "disturbance/d"):
                 assert rows[f"/{quantity}/{ax}/{c}"] == steps
         bodies = [p for p in rows if p.startswith(f"/world/{c}/bodies/")]
         assert bodies and all(rows[p] == len(ros[0].scene_t) for p in bodies)
@@ -92,4 +92,5 @@ def test_gp_band_is_recorded(tmp_path, arm):
         for part in ("mean", "upper", "lower", "truth"):
             assert rows[f"/gp/{part}/{ax}/gp-nfttsm"] == ro.steps
     assert "/docs/gp" in static
+    assert len(views) == 7 * sc.n + 1 + 4  # the GP tab joins the six per-axis tabs
     assert np.all(ro.mu[:, 0] + 2 * np.sqrt(ro.var[:, 0]) >= ro.mu[:, 0])
