@@ -99,9 +99,9 @@ def run(
     quiet: bool = typer.Option(False, "--quiet", "-q", help="No progress bar"),
 ) -> None:
     """Run one controller on a scenario: prints metrics, writes metrics.json and run.rrd."""
+    from .files import write_json
     from .metrics import format_table, markdown_table
     from .plant import Plant
-    from .runner import write_json
 
     try:
         sc = _load(config, set_, duration, dt)
@@ -292,10 +292,10 @@ def sweep(
     quiet: bool = typer.Option(False, "--quiet", "-q"),
 ) -> None:
     """Parameter study: run one controller over a grid of config values; writes OUT/sweep.csv."""
-    import os
     import time
 
     from .config import load_scenario
+    from .files import write_text
     from .sweep import parse_grid, run_sweep, sweep_csv
 
     try:
@@ -313,10 +313,7 @@ def sweep(
             results = run_sweep(config, controller, axes, model, set_, jobs, progress=bar)
         finally:
             bar.close()
-        out.mkdir(parents=True, exist_ok=True)
-        tmp = out / "sweep.csv.part"
-        tmp.write_text(sweep_csv(results, [k for k, _ in axes]), encoding="utf-8")
-        os.replace(tmp, out / "sweep.csv")
+        write_text(out / "sweep.csv", sweep_csv(results, [k for k, _ in axes]))
         failed = [r for r in results if r["metrics"] is None or r["metrics"]["status"] != "ok"]
         typer.echo(f"wrote {out / 'sweep.csv'}: {total} runs in {time.perf_counter() - t0:.1f} s, {len(failed)} not ok")
     except GpnftError as exc:

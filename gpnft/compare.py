@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import csv
 import io
-import os
 from collections.abc import Callable
 from pathlib import Path
 
 from .config import Scenario
 from .errors import GpnftError
+from .files import write_json, write_text
 from .metrics import METRIC_COLUMNS, markdown_table
 from .plant import Plant
-from .runner import RunResult, make_controller, run_controller, write_json
+from .runner import RunResult, make_controller, run_controller
 
 
 def default_controllers(sc: Scenario, has_model: bool) -> tuple[list[str], list[str]]:
@@ -37,12 +37,6 @@ def table_csv(all_metrics: list[dict]) -> str:
         for axis, a in m["axes"].items():
             w.writerow([m["controller"], axis, *("" if a[c] is None else f"{a[c]:.6g}" for c in METRIC_COLUMNS), m["status"]])
     return buf.getvalue()
-
-
-def _write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
 
 
 def compare(
@@ -71,8 +65,8 @@ def compare(
         results.append(res)
     metrics = [r.metrics for r in results]
     md = f"# {sc.name}: {', '.join(controllers)}\n\n{markdown_table(metrics)}\n"
-    _write_text(out / "table.md", md)
-    _write_text(out / "table.csv", table_csv(metrics))
+    write_text(out / "table.md", md)
+    write_text(out / "table.csv", table_csv(metrics))
     if record:
         from .recording import write_recording
 

@@ -29,7 +29,6 @@ timeline (seconds). Files are written to a temporary name and renamed when compl
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import mujoco
@@ -38,6 +37,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 import yaml
 
+from .files import atomic_path
 from .simulate import Rollout, reference_arrays
 
 TIMELINE = "time"
@@ -292,12 +292,18 @@ def write_recording(
     """Write one ``.rrd`` with every rollout (same scenario) on shared plots."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".part")
     first = rollouts[0]
     controllers = [ro.controller for ro in rollouts]
     with_gp = any(_has_gp(ro, j) for ro in rollouts for j in range(len(ro.axes)))
     bp = blueprint(first.axes, controllers, first.scenario.plant.kind, with_gp)
     rec = rr.RecordingStream(application_id, recording_id=f"{first.scenario.name}-{'-'.join(controllers)}")
+    with atomic_path(path) as tmp:
+        _write(rec, tmp, bp, rollouts, model, metrics_markdown, gp_info)
+    return path
+
+
+def _write(rec, tmp: Path, bp, rollouts: list[Rollout], model, metrics_markdown: str, gp_info: dict | None) -> None:
+    first = rollouts[0]
     rec.save(str(tmp), default_blueprint=bp)
     rr.log(
         "/docs/scenario",
@@ -344,5 +350,3 @@ def write_recording(
         _log_scene(rec, ro, model, colour)
     rec.flush()
     rec.disconnect()
-    os.replace(tmp, path)
-    return path

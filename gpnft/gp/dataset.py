@@ -10,7 +10,6 @@ counterpart here.
 from __future__ import annotations
 
 import json
-import os
 import platform
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -21,6 +20,7 @@ import numpy as np
 
 from ..config import Scenario
 from ..errors import DataError
+from ..files import json_default, write_npz
 from ..plant import Plant
 from ..simulate import disturbance_array
 from .features import build_features, feature_names
@@ -125,13 +125,7 @@ def collect_uniform(sc: Scenario, samples: int, seed: int, progress: Callable[[i
 
 
 def save_dataset(ds: Dataset, path: str | Path) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".part")
-    with open(tmp, "wb") as fh:
-        np.savez(fh, X=ds.X, Y=ds.Y, meta=np.array(json.dumps(ds.meta)))
-    os.replace(tmp, path)
-    return path
+    return write_npz(path, X=ds.X, Y=ds.Y, meta=np.array(json.dumps(ds.meta, default=json_default)))
 
 
 def load_dataset(path: str | Path) -> Dataset:

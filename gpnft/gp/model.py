@@ -14,7 +14,6 @@ is that of a new observation (it includes w_j, as scikit-learn's ``predict`` doe
 from __future__ import annotations
 
 import json
-import os
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -26,6 +25,7 @@ from scipy.linalg.blas import dtrsv
 
 from ..controllers.base import StepInput
 from ..errors import DataError
+from ..files import json_default, write_npz
 from .features import FeatureWriter
 
 SKLEARN_JITTER = 1e-10  # GaussianProcessRegressor's default alpha, added to the training diagonal
@@ -315,21 +315,9 @@ def save_gp(model: GPModel, path: str | Path) -> Path:
         "length_scale": np.stack([o.length_scale for o in model.outputs]),
         "noise": np.array([o.noise for o in model.outputs]),
         "log_marginal_likelihood": np.array([o.log_marginal_likelihood for o in model.outputs]),
-        "meta": np.array(json.dumps(model.meta, default=_json_default)),
+        "meta": np.array(json.dumps(model.meta, default=json_default)),
     }
-    tmp = path.with_name(path.name + ".part")
-    with open(tmp, "wb") as fh:
-        np.savez(fh, **arrays)
-    os.replace(tmp, path)
-    return path
-
-
-def _json_default(o):
-    if isinstance(o, np.generic):
-        return o.item()
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return str(o)
+    return write_npz(path, **arrays)
 
 
 def load_npz(path: str | Path, required: dict[str, int]) -> tuple[dict, dict]:
