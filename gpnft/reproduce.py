@@ -17,6 +17,7 @@ from .runner import make_controller, run_controller
 
 ROOT = Path(__file__).resolve().parent.parent
 ROBUSTNESS = ("arm_square_w2", "arm_square_w4", "arm_square_w6", "arm_load")
+OWN_GP = "gp-nfttsm, GP trained on this scenario"
 
 
 def configs_dir() -> Path:
@@ -170,6 +171,12 @@ def reproduce(
                 ),
             )
             robust[scen] = {r.metrics["controller"]: r.metrics for r in res}
+            own = _pipeline(sc, out, stages, log, progress_factory)
+            r = stages.run(
+                f"{scen}: gp-nfttsm with a GP trained on {scen}",
+                lambda sc=sc, own=own: run_controller(sc, make_controller("gp-nfttsm", sc, own)),
+            )
+            robust[scen][OWN_GP] = r.metrics
     total = time.perf_counter() - t_start
     report = _report(results, ablations, robust, stages, total)
     path = out / "report.md"
@@ -230,7 +237,8 @@ def _report(results, ablations, robust, stages: Stages, total: float) -> str:
         L += [
             "## Robustness (paper's Sec. 5.2): square-wave u_d of amplitude w and a time-varying tip load",
             "",
-            "The GP is the one trained on `arm`; these disturbances were never in its data.",
+            "GP-NFTTSM uses the GP trained on `arm`, which never saw these disturbances; the last row of each",
+            "table uses a GP collected and trained (same defaults) on the robustness scenario itself.",
             "",
         ]
         for scen, metrics in robust.items():

@@ -4,6 +4,7 @@ import json
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -209,3 +210,26 @@ def test_sweep_bad_value_is_one_line(tmp_path, arm_path):
     res = runner.invoke(app, ["sweep", str(arm_path), "-g", "controllers.nfttsm.alpha=1,-2", "--out", str(tmp_path)])
     assert res.exit_code == 2
     assert res.output.strip() == f"error: {arm_path}: field 'controllers.nfttsm.alpha': must be > 0 (SPEC section 2-3 conditions)"
+
+
+def test_uniform_collect_and_isotropic_train(tmp_path, arm_path):
+    data, model = tmp_path / "u.npz", tmp_path / "m.npz"
+    res = runner.invoke(
+        app, ["collect", str(arm_path), "--out", str(data), "--strategy", "uniform", "--samples", "60", "--seed", "4", "-q"]
+    )
+    assert res.exit_code == 0, res.output
+    assert "strategy uniform" in res.output
+    res = runner.invoke(app, ["train", str(data), "--out", str(model), "--isotropic", "--holdout", "0.2"])
+    assert res.exit_code == 0, res.output
+    assert "(isotropic)" in res.output
+    from gpnft.gp.model import load_gp
+
+    m = load_gp(model)
+    assert m.meta["strategy"] == "uniform" and not m.meta["ard"]
+    assert np.all(m.outputs[0].length_scale == m.outputs[0].length_scale[0])
+
+
+def test_bad_strategy_is_one_line(tmp_path, arm_path):
+    res = runner.invoke(app, ["collect", str(arm_path), "--out", str(tmp_path / "x.npz"), "--strategy", "random"])
+    assert res.exit_code == 2
+    assert res.output.strip() == "error: --strategy: got 'random', allowed: rollout, uniform"

@@ -95,3 +95,28 @@ def test_formula_values():
 def test_formula_whitelist(text):
     with pytest.raises(FormulaError):
         Formula(text)
+
+
+def test_extends_merges_and_records_lineage(tmp_path, arm_path):
+    child = tmp_path / "child.yaml"
+    child.write_text(f"extends: {arm_path}\nname: child\nsimulation:\n  duration: 2.0\n")
+    sc = load_scenario(child)
+    assert sc.name == "child" and sc.lineage == ["child", "arm"]
+    assert sc.simulation.duration == 2.0 and sc.simulation.dt == 0.001  # the rest comes from arm.yaml
+
+
+def test_circular_extends_is_refused(tmp_path):
+    a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    a.write_text("extends: b.yaml\nname: a\n")
+    b.write_text("extends: a.yaml\nname: b\n")
+    with pytest.raises(ConfigError, match="field 'extends': circular: a.yaml extends this file again"):
+        load_scenario(a)
+
+
+def test_robustness_scenarios_load(arm_path):
+    for name in ("arm_square_w2", "arm_square_w4", "arm_square_w6", "arm_load"):
+        sc = load_scenario(arm_path.parent / f"{name}.yaml")
+        assert "arm" in sc.lineage
+    sc = load_scenario(arm_path.parent / "arm_square_w4.yaml")
+    t = np.array([1.0, 25.0])
+    np.testing.assert_allclose(sc.disturbance_formulas()[0](t), [4.0, -4.0])
