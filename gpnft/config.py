@@ -146,7 +146,7 @@ class ControllersConfig:
     anftsm: ANFTSMConfig | None = None
 
 
-GP_FEATURES = ("qdd", "qd", "q", "t")
+GP_FEATURES = ("qdd", "qd", "q", "t", "phase")
 
 
 @dataclass(frozen=True)
@@ -154,6 +154,7 @@ class GPConfig:
     """Offline GP: its inputs, kernel and the online variance schedule."""
 
     features: list[str] = field(default_factory=lambda: ["qdd", "qd", "q"])
+    phase_periods: Vec | None = field(default=None, metadata={"per_axis": False, "check": _positive})
     ard: bool = False
     restarts: int = field(default=0, metadata=_check(_nonneg))
     max_points: int = field(default=1005, metadata=_check(_positive))
@@ -411,6 +412,8 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
     bad = [f for f in sc.gp.features if f not in GP_FEATURES]
     if bad or not sc.gp.features:
         raise ConfigError(source, "gp.features", f"got {sc.gp.features!r}, allowed: {', '.join(GP_FEATURES)}")
+    if "phase" in sc.gp.features and not sc.gp.phase_periods:
+        raise ConfigError(source, "gp.phase_periods", "the 'phase' input needs at least one period (s)")
     if not 0.0 <= sc.gp.holdout < 0.9:
         raise ConfigError(source, "gp.holdout", "must be in [0, 0.9)")
     for rng in ("q_range", "qd_range", "u_range"):

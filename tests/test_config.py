@@ -120,3 +120,10 @@ def test_robustness_scenarios_load(arm_path):
     sc = load_scenario(arm_path.parent / "arm_square_w4.yaml")
     t = np.array([1.0, 25.0])
     np.testing.assert_allclose(sc.disturbance_formulas()[0](t), [4.0, -4.0])
+
+
+def test_phase_needs_periods(arm_path):
+    with pytest.raises(ConfigError, match="field 'gp.phase_periods': the 'phase' input needs at least one period"):
+        load_scenario(arm_path, ["gp.features=[qdd, qd, q, phase]"])
+    sc = load_scenario(arm_path, ["gp.features=[qdd, qd, q, phase]", "gp.phase_periods=[6.283185307179586, 2.0]"])
+    assert sc.gp.phase_periods == [6.283185307179586, 2.0]

@@ -139,3 +139,21 @@ def test_gp_compensation_beats_none_on_short_arm_run(small):
     gp = simulate(sc, NFTTSM(sc.controllers.nfttsm, compensator=model, name="gp-nfttsm"), record_scene=False)
     iae = lambda ro: np.abs(ro.pos_error).sum(0) * ro.dt  # noqa: E731
     assert np.all(iae(gp) < iae(base))
+
+
+def test_phase_features_online_equal_offline():
+    w = FeatureWriter(["q", "phase"], 2, [6.0, 2.0])
+    x = StepInput(2)
+    x.q[:], x.t = [0.3, -0.2], 1.7
+    out = np.zeros(w.size)
+    w.write(x, out)
+    ref = build_features(["q", "phase"], x.qdd_last[None], x.qd[None], x.q[None], np.array([1.7]), [6.0, 2.0])
+    np.testing.assert_allclose(out, ref[0], rtol=1e-14, atol=1e-15)
+    assert w.size == 6
+    np.testing.assert_allclose(out[2:4], [np.sin(2 * np.pi * 1.7 / 6.0), np.cos(2 * np.pi * 1.7 / 6.0)])
+    assert feature_names(["q", "phase"], ["j1", "j2"], [6.0, 2.0])[2:] == [
+        "sin(2 pi t/6)",
+        "cos(2 pi t/6)",
+        "sin(2 pi t/2)",
+        "cos(2 pi t/2)",
+    ]

@@ -55,7 +55,8 @@ def _meta(sc: Scenario, strategy: str, seed: int, samples: int, extra: dict) -> 
         "scenario": sc.name,
         "axes": list(sc.axes),
         "features": list(sc.gp.features),
-        "feature_names": feature_names(sc.gp.features, sc.axes),
+        "feature_names": feature_names(sc.gp.features, sc.axes, sc.gp.phase_periods),
+        "phase_periods": sc.gp.phase_periods,
         "label": "d = qdd - H0(q)^-1 u",
         "strategy": strategy,
         "seed": seed,
@@ -81,7 +82,7 @@ def collect_rollout(sc: Scenario, samples: int, seed: int, controller, progress:
         raise DataError(f"data-collection run {ro.status}")
     rng = np.random.default_rng(seed)
     idx = _subsample(ro.steps, samples, rng)
-    X = build_features(sc.gp.features, ro.qdd[idx], ro.qd[idx], ro.q[idx], ro.t[idx])
+    X = build_features(sc.gp.features, ro.qdd[idx], ro.qd[idx], ro.q[idx], ro.t[idx], sc.gp.phase_periods)
     meta = _meta(sc, "rollout", seed, len(idx), {"controller": controller.name})
     return Dataset(X, ro.d_true[idx], meta)
 
@@ -120,7 +121,7 @@ def collect_uniform(sc: Scenario, samples: int, seed: int, progress: Callable[[i
         D[i] = d.qacc - np.linalg.solve(H0, U[i])
         if progress is not None and i % 50 == 0:
             progress(i)
-    X = build_features(sc.gp.features, QDD, QD, Q, T)
+    X = build_features(sc.gp.features, QDD, QD, Q, T, sc.gp.phase_periods)
     return Dataset(X, D, _meta(sc, "uniform", seed, samples, {"ranges": {k: v.tolist() for k, v in lo_hi.items()}}))
 
 

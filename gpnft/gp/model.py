@@ -98,7 +98,7 @@ class GPModel:
         if self.outputs[0].L is None:
             self.solve()
         F = self.X.shape[1]
-        self._writer = FeatureWriter(self.meta["features"], n)
+        self._writer = FeatureWriter(self.meta["features"], n, self.meta.get("phase_periods"))
         if self._writer.size != F:
             raise DataError(f"model expects {F} inputs, the scenario layout gives {self._writer.size}")
         Xn = self.Xn
@@ -153,6 +153,8 @@ class GPModel:
             problems.append(f"its axes are {m.get('axes')}, the scenario's {scenario.axes}")
         if list(m.get("features", [])) != list(scenario.gp.features):
             problems.append(f"its inputs are {m.get('features')}, the scenario's gp.features {scenario.gp.features}")
+        if "phase" in scenario.gp.features and (m.get("phase_periods") or []) != (scenario.gp.phase_periods or []):
+            problems.append(f"its phase periods are {m.get('phase_periods')}, the scenario's {scenario.gp.phase_periods}")
         if problems:
             raise DataError(f"{path}: model cannot be used here: " + "; ".join(problems))
 
@@ -430,7 +432,7 @@ class SklearnCompensator:
         self.regs = to_sklearn(model)
 
     def prepare(self, n: int) -> None:
-        self._writer = FeatureWriter(self.model.meta["features"], n)
+        self._writer = FeatureWriter(self.model.meta["features"], n, self.model.meta.get("phase_periods"))
         self._feat = np.zeros((1, self._writer.size))
 
     def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
