@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from .config import ArmParams, ChaserParams, Scenario, models_dir
+from .expr import Formula
 
 PAYLOAD_RADIUS = 0.03  # m, sphere carried at the arm's tip
 _INERTIA_RATIO_AXIAL = 0.01  # inertia about a link's own axis, as a fraction of m l^2 / 4
@@ -139,8 +140,6 @@ class Plant:
         if kind == "two_link_arm":
             initial_payload = None
             if payload is not None:
-                from .expr import Formula
-
                 initial_payload = float(Formula(payload)(np.zeros(1))[0])
             spec, nom_spec = arm_spec(true_p, initial_payload), arm_spec(nom_p)
             self.cw = self.cw_nominal = None

@@ -1,4 +1,4 @@
-"""Controllers behind one interface, and the registry the CLI uses."""
+"""Controllers behind one interface; `gpnft.runner.make_controller` builds them by name."""
 
 from __future__ import annotations
 
@@ -6,6 +6,6 @@ from .base import Controller, StepInput
 from .nfttsm import NFTTSM
 from .pid import PID
 
-__all__ = ["Controller", "StepInput", "NFTTSM", "PID", "CONTROLLER_NAMES", "make_controller"]
+__all__ = ["Controller", "StepInput", "NFTTSM", "PID", "CONTROLLER_NAMES"]
 
 CONTROLLER_NAMES = ("gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid", "oracle-nfttsm")
