@@ -76,6 +76,7 @@ class SimulationConfig:
     q0: Vec
     qd0: Vec
     scene_hz: float = field(default=50.0, metadata=_check(_positive))
+    record_hz: float | None = field(default=None, metadata=_check(_positive))
 
 
 @dataclass(frozen=True)

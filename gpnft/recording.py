@@ -57,11 +57,11 @@ def controller_colour(i: int) -> tuple[int, int, int]:
     return PALETTE[i % len(PALETTE)]
 
 
-def _series(rec: rr.RecordingStream, path: str, t: np.ndarray, values: np.ndarray) -> None:
+def _series(rec: rr.RecordingStream, path: str, t: np.ndarray, values: np.ndarray, stride: int = 1) -> None:
     rr.send_columns(
         path,
-        indexes=[rr.TimeColumn(TIMELINE, duration=t)],
-        columns=rr.Scalars.columns(scalars=np.ascontiguousarray(values, dtype=np.float64)),
+        indexes=[rr.TimeColumn(TIMELINE, duration=np.ascontiguousarray(t[::stride]))],
+        columns=rr.Scalars.columns(scalars=np.ascontiguousarray(values[::stride], dtype=np.float64)),
         recording=rec,
     )
 
@@ -179,7 +179,7 @@ def _has_estimate(ro: Rollout, j: int) -> bool:
     return bool(np.all(np.isfinite(ro.mu[:, j])) and np.any(ro.mu[:, j] != 0))
 
 
-def _log_series(rec, ro: Rollout, colour, first: bool) -> None:
+def _log_series(rec, ro: Rollout, colour, first: bool, stride: int) -> None:
     c = ro.controller
     t = ro.t
     for j, a in enumerate(ro.axes):
@@ -197,7 +197,7 @@ def _log_series(rec, ro: Rollout, colour, first: bool) -> None:
             std = np.sqrt(np.maximum(ro.var[:, j], 0.0))
             light = tuple(int(0.5 * x + 127) for x in colour)
             _style(rec, f"/gp/truth/{a}/{c}", f"{c} true d", (40, 40, 40), 1.0)
-            _series(rec, f"/gp/truth/{a}/{c}", t, ro.d_true[:, j])
+            _series(rec, f"/gp/truth/{a}/{c}", t, ro.d_true[:, j], stride)
             for name, values, col, width in (
                 ("mean", ro.mu[:, j], colour, 2.0),
                 ("upper", ro.mu[:, j] + 2 * std, light, 0.8),
@@ -205,12 +205,12 @@ def _log_series(rec, ro: Rollout, colour, first: bool) -> None:
             ):
                 path = f"/gp/{name}/{a}/{c}"
                 _style(rec, path, f"{c} {name if name == 'mean' else name + ' 2σ'}", col, width)
-                _series(rec, path, t, values)
+                _series(rec, path, t, values, stride)
         elif _has_estimate(ro, j):
             items.append((f"/observer/d_hat/{a}/{c}", f"{c} estimate of d", ro.mu[:, j]))
         for path, name, values in items:
             _style(rec, path, name, colour)
-            _series(rec, path, t, values)
+            _series(rec, path, t, values, stride)
         if first:
             for path, values in (
                 (f"/reference/q/{a}", ro.qr[:, j]),
@@ -218,7 +218,7 @@ def _log_series(rec, ro: Rollout, colour, first: bool) -> None:
                 (f"/disturbance/u_d/{a}", ro.ud[:, j]),
             ):
                 _style(rec, path, "reference" if "reference" in path else "u_d", (90, 90, 90), 1.0)
-                _series(rec, path, t, values)
+                _series(rec, path, t, values, stride)
 
 
 # default cameras: the arm's x-z plane seen from -y; the chaser's approach seen from above the track
@@ -304,6 +304,8 @@ def write_recording(
 
 def _write(rec, tmp: Path, bp, rollouts: list[Rollout], model, metrics_markdown: str, gp_info: dict | None) -> None:
     first = rollouts[0]
+    sim = first.scenario.simulation
+    stride = max(1, int(round(1.0 / (sim.record_hz * sim.dt)))) if sim.record_hz else 1
     rec.save(str(tmp), default_blueprint=bp)
     rr.log(
         "/docs/scenario",
@@ -346,7 +348,7 @@ def _write(rec, tmp: Path, bp, rollouts: list[Rollout], model, metrics_markdown:
     _log_reference_scene(rec, first, model)
     for i, ro in enumerate(rollouts):
         colour = controller_colour(i)
-        _log_series(rec, ro, colour, first=(i == 0))
+        _log_series(rec, ro, colour, first=(i == 0), stride=stride)
         _log_scene(rec, ro, model, colour)
     rec.flush()
     rec.disconnect()

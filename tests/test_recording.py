@@ -94,3 +94,13 @@ def test_gp_band_is_recorded(tmp_path, arm):
     assert "/docs/gp" in static
     assert len(views) == 7 * sc.n + 1 + 4  # the GP tab joins the six per-axis tabs
     assert np.all(ro.mu[:, 0] + 2 * np.sqrt(ro.var[:, 0]) >= ro.mu[:, 0])
+
+
+def test_record_hz_subsamples_the_time_series(tmp_path, arm):
+    import dataclasses
+
+    sc = dataclasses.replace(arm, simulation=dataclasses.replace(arm.simulation, record_hz=100.0))
+    plant = Plant(sc)
+    ro = simulate(sc, PID(sc.controllers.pid), plant=plant, duration=0.5)
+    rows, *_ = read(write_recording(tmp_path / "r.rrd", [ro], plant.model))
+    assert ro.steps == 500 and rows["/error/position/j1/pid"] == 50  # every 10th step of 1 kHz
