@@ -88,7 +88,9 @@ def open_viewer(path: Path) -> None:
 @app.command()
 def run(
     config: Path = typer.Argument(..., help="Scenario YAML, e.g. configs/arm.yaml"),
-    controller: str = typer.Option("nfttsm", "--controller", "-c", help="gp-nfttsm, nfttsm, eso-ntsm, anftsm, pid, oracle-nfttsm"),
+    controller: str = typer.Option(
+        "nfttsm", "--controller", "-c", help="gp-nfttsm, nfttsm, eso-ntsm, anftsm, pid, oracle-nfttsm"
+    ),
     out: Path = typer.Option(Path("runs/latest"), "--out", "-o", help="Output folder"),
     model: Path | None = typer.Option(None, "--model", "-m", help="GP model (.npz) for gp-nfttsm"),
     duration: float | None = typer.Option(None, help="Override simulation.duration (s)"),
