@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.linalg import cho_solve, cholesky
+from scipy.linalg import cho_solve, cholesky, solve_triangular
 from scipy.linalg.blas import dtrsv
 
 from ..controllers.base import StepInput
@@ -85,8 +85,6 @@ class GPModel:
             Ks = _rbf(Xq / o.length_scale, Xn / o.length_scale, o.constant)
             mean[:, j] = Ks @ o.alpha
             if return_var:
-                from scipy.linalg import solve_triangular
-
                 v = solve_triangular(o.L, Ks.T, lower=True)
                 var[:, j] = np.maximum(o.constant + o.noise - np.sum(v * v, axis=0), 0.0)
         return mean * self.y_std + self.y_mean, var * self.y_std**2
@@ -161,8 +159,7 @@ class GPModel:
     def info(self) -> dict:
         """Hyperparameters and training summary, for recordings and reports."""
         return {
-            **{k: v for k, v in self.meta.items() if k != "holdout"},
-            "holdout": self.meta.get("holdout"),
+            **self.meta,
             "points": int(len(self.X)),
             "outputs": [
                 {
