@@ -32,6 +32,8 @@ class ESONTSM(Controller):
         self.K2 = np.asarray(self.cfg.K2, float)
         self.eso = ESO(n, self.cfg.observer_bandwidth, dt)
         self._b = {k: np.zeros(n) for k in "d1 d2 a2 sg v tmp bu".split()}
+        self._sat = np.zeros(n, dtype=bool)
+        self._sat2 = np.zeros(n, dtype=bool)
         self.var[:] = 0.0
 
     def compute(self, x: StepInput, u: np.ndarray) -> None:
@@ -73,7 +75,10 @@ class ESONTSM(Controller):
         np.copyto(self.mu, self.eso.z3)
         np.clip(u, self.u_low, self.u_high, out=u)
         # the observer's input term b = H0^-1 u_applied (= -v unless the actuators saturated)
-        if np.any(u <= self.u_low) or np.any(u >= self.u_high):
+        np.less_equal(u, self.u_low, out=self._sat)
+        np.greater_equal(u, self.u_high, out=self._sat2)
+        self._sat |= self._sat2
+        if self._sat.any():
             bu[:] = np.linalg.solve(x.H0, u)
         else:
             np.negative(v, out=bu)
