@@ -181,9 +181,8 @@ def simulate(
             if k % CHECK_EVERY == 0:
                 if progress is not None and k % progress_every == 0:
                     progress(k)
-                bad = _divergence(d, Q[k], U[k])
-                if bad:
-                    status = f"diverged at t = {t[k]:.4f} s: {bad}"
+                if not (np.isfinite(Q[k]).all() and np.isfinite(U[k]).all()):  # warnings are checked above
+                    status = f"diverged at t = {t[k]:.4f} s: non-finite state or control"
                     done = k + 1
                     break
     finally:

@@ -67,24 +67,15 @@ def test_divergence_stops_with_a_message_and_writes_what_it_has(tmp_path, arm_pa
     assert m["status"].startswith("diverged") and m["steps"] < 400
 
 
+def _collect(arm_path, data, samples: int, rounds: int, duration: float):
+    """`gpnft collect` on a short arm run."""
+    args = ["collect", str(arm_path), "--out", str(data), "--samples", str(samples), "--rounds", str(rounds)]
+    return runner.invoke(app, [*args, "--set", f"simulation.duration={duration}", "-q"])
+
+
 def test_collect_train_run_compare_end_to_end(tmp_path, arm_path):
     data, model = tmp_path / "d.npz", tmp_path / "m.npz"
-    res = runner.invoke(
-        app,
-        [
-            "collect",
-            str(arm_path),
-            "--out",
-            str(data),
-            "--samples",
-            "80",
-            "--rounds",
-            "2",
-            "--set",
-            "simulation.duration=1.0",
-            "-q",
-        ],
-    )
+    res = _collect(arm_path, data, samples=80, rounds=2, duration=1.0)
     assert res.exit_code == 0, res.output
     assert "wrote" in res.output and data.exists()
     res = runner.invoke(app, ["train", str(data), "--out", str(model), "--holdout", "0.25"])
@@ -123,25 +114,7 @@ def test_collect_train_run_compare_end_to_end(tmp_path, arm_path):
 
 def test_model_for_another_scenario_is_refused(tmp_path, arm_path, rdv_path):
     data, model = tmp_path / "d.npz", tmp_path / "m.npz"
-    assert (
-        runner.invoke(
-            app,
-            [
-                "collect",
-                str(arm_path),
-                "--out",
-                str(data),
-                "--samples",
-                "30",
-                "--rounds",
-                "1",
-                "--set",
-                "simulation.duration=0.3",
-                "-q",
-            ],
-        ).exit_code
-        == 0
-    )
+    assert _collect(arm_path, data, samples=30, rounds=1, duration=0.3).exit_code == 0
     assert runner.invoke(app, ["train", str(data), "--out", str(model), "--holdout", "0"]).exit_code == 0
     res = runner.invoke(app, ["run", str(rdv_path), "-c", "gp-nfttsm", "-m", str(model), "--out", str(tmp_path / "o")])
     assert res.exit_code == 2
