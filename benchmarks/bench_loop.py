@@ -14,15 +14,19 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 import time
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from gpnft.config import load_scenario
-from gpnft.plant import Plant
-from gpnft.runner import make_controller
-from gpnft.simulate import simulate
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests.sklearn_reference
+
+from gpnft.plants.base import Plant
+from gpnft.plants.scenario import load_scenario
+from gpnft.sim.loop import simulate
+from gpnft.sim.runner import make_controller
 
 
 def bare(plant: Plant, q0, qd0, steps: int) -> float:
@@ -61,7 +65,8 @@ def main() -> None:
         rows[f"{name} loop"] = lambda name=name: closed_loop(sc, plant, make_controller(name, sc), args.steps)
     if args.model:
         from gpnft.controllers import NFTTSM
-        from gpnft.gp.model import SklearnCompensator, load_gp
+        from gpnft.gp.exact import load_gp
+        from tests.sklearn_reference import SklearnCompensator
 
         rows["gp-nfttsm exact (variance every step)"] = lambda: closed_loop(
             sc, plant, make_controller("gp-nfttsm", with_gp(sc_var1, method="exact", online=False), args.model), args.steps

@@ -16,7 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from gpnft.montecarlo import montecarlo
+from gpnft.studies.montecarlo import montecarlo
 
 ROOT = Path(__file__).resolve().parent.parent
 TIMING = ("run_s", "collect_s", "train_s", "sample_s")

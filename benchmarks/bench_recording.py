@@ -28,12 +28,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from gpnft.config import load_scenario  # noqa: E402
 from gpnft.controllers import NFTTSM  # noqa: E402
-from gpnft.metrics import compute_metrics, markdown_table  # noqa: E402
-from gpnft.plant import Plant  # noqa: E402
+from gpnft.plants.base import Plant  # noqa: E402
+from gpnft.plants.scenario import load_scenario  # noqa: E402
 from gpnft.recording import LIVE_CHUNK_S, LiveRecording, write_recording  # noqa: E402
-from gpnft.simulate import simulate  # noqa: E402
+from gpnft.sim.loop import simulate  # noqa: E402
+from gpnft.sim.metrics import compute_metrics, markdown_table  # noqa: E402
 
 
 def _server(folder: Path) -> tuple[subprocess.Popen, str]:

@@ -14,15 +14,19 @@ import argparse
 import dataclasses
 import importlib.util
 import sys
+from pathlib import Path
 
 import numpy as np
 
-from gpnft.config import load_scenario
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests.sklearn_reference
+
 from gpnft.controllers import NFTTSM
 from gpnft.gp import sparse
-from gpnft.gp.model import SklearnCompensator, load_gp
-from gpnft.plant import Plant
-from gpnft.simulate import simulate
+from gpnft.gp.exact import load_gp
+from gpnft.plants.base import Plant
+from gpnft.plants.scenario import load_scenario
+from gpnft.sim.loop import simulate
+from tests.sklearn_reference import SklearnCompensator  # noqa: E402
 
 
 def load_old(path: str):

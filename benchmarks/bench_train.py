@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from gpnft.gp.model import train_gp
+from gpnft.gp.exact import train_gp
 
 
 def synthetic(F: int, n: int, N: int, seed: int = 0):
@@ -42,7 +42,7 @@ def main() -> None:
     ap.add_argument("--points", type=int, default=1005)
     ap.add_argument("--fit-points", default="300,0")
     ap.add_argument("--jobs", type=int, default=1, help="outputs optimised at once (processes)")
-    ap.add_argument("--subsets", default="pivoted", help="comma-separated subset rules (gpnft.gp.model.FIT_SUBSETS)")
+    ap.add_argument("--subsets", default="pivoted", help="comma-separated subset rules (gpnft.gp.exact.FIT_SUBSETS)")
     args = ap.parse_args()
     if args.synthetic:
         F, n = (int(v) for v in args.synthetic.split("x"))

@@ -16,9 +16,9 @@ import dataclasses
 
 import numpy as np
 
-from gpnft.config import load_scenario
 from gpnft.gp.features import build_features
-from gpnft.runner import make_controller, run_controller
+from gpnft.plants.scenario import load_scenario
+from gpnft.sim.runner import make_controller, run_controller
 
 
 def fmt(v) -> str:

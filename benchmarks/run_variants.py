@@ -14,8 +14,8 @@ import sys
 
 import numpy as np
 
-from gpnft.config import load_scenario
-from gpnft.runner import make_controller, run_controller
+from gpnft.plants.scenario import load_scenario
+from gpnft.sim.runner import make_controller, run_controller
 
 
 def main() -> None:

@@ -96,7 +96,7 @@ metrics:
   position_threshold: [1.0e-3, 1.0e-3]  # rad, for Tp
   velocity_threshold: [1.0e-2, 1.0e-2]  # rad/s, for Tv
 
-montecarlo:                 # gpnft montecarlo: drawn per sample (grammar: gpnft/distributions.py)
+montecarlo:                 # gpnft montecarlo: drawn per sample (grammar: gpnft/config/distributions.py)
   draw:
     plant.nominal.m1: "truth * uniform(0.7, 1.3)"   # the controller's masses and lengths, +-30 % around the truth
     plant.nominal.l1: "truth * uniform(0.7, 1.3)"

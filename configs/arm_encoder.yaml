@@ -7,7 +7,7 @@
 #   cycle of latency destabilises TDE here, see docs/fair-comparisons.md).
 # - No velocity sensor: the velocity is the backward difference of the counts, low-passed at
 #   100 Hz, the acceleration the difference of that velocity low-passed at 50 Hz (first-order
-#   filters, gpnft/sensors.py); one count per step is 0.048 rad/s of raw velocity.
+#   filters, gpnft/plants/sensors.py); one count per step is 0.048 rad/s of raw velocity.
 name: arm_encoder
 extends: arm.yaml
 description: Two-link arm of arm.yaml measured by a 17-bit joint encoder at 1 kHz, velocity by filtered differences

@@ -97,7 +97,7 @@ metrics:
   position_threshold: [0.5, 0.5, 0.5]    # m, for Tp and the convergence check
   velocity_threshold: [0.05, 0.05, 0.05] # m/s, for Tv
 
-montecarlo:                 # gpnft montecarlo: drawn per sample (grammar: gpnft/distributions.py)
+montecarlo:                 # gpnft montecarlo: drawn per sample (grammar: gpnft/config/distributions.py)
   draw:
     plant.nominal.mass: "truth * uniform(0.7, 1.3)"  # kg, the controller's chaser mass, +-30 % around the truth
     plant.nominal.n0: "truth * uniform(0.7, 1.3)"    # rad/s, its orbit rate

@@ -29,8 +29,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from gpnft.config import load_scenario  # noqa: E402
-from gpnft.plant import Plant  # noqa: E402
+from gpnft.plants.base import Plant  # noqa: E402
+from gpnft.plants.scenario import load_scenario  # noqa: E402
 from gpnft.recording import blueprint, scene_eye  # noqa: E402
 
 

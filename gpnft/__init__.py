@@ -6,16 +6,13 @@ The Python API (see ``gpnft.api`` and docs/api.md) is available from the package
     sc = gpnft.load_scenario("arm", {"simulation.duration": 2.0})
     result = gpnft.run(sc, "nfttsm")
 
-Names are imported on first use, so ``import gpnft`` (and the CLI) start fast. Two API
-functions share their name with a module (``gpnft.simulate``, ``gpnft.compare``): the package
-attribute is always the function; the modules are imported by their dotted names as usual
-(``from gpnft.simulate import Rollout``).
+Names are imported on first use, so ``import gpnft`` (and the CLI) start fast. The package's
+layers are its subpackages (docs/architecture.md): ``config`` -> ``plants``, ``controllers``, ``gp``
+-> ``sim`` -> ``studies`` -> ``api``/``cli``.
 """
 
 from __future__ import annotations
 
-import sys
-import types
 from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
@@ -40,18 +37,18 @@ _API = (
 )
 _TYPES = {
     "Scenario": "config",
-    "Plant": "plant",
-    "Rollout": "simulate",
-    "RunResult": "runner",
+    "Plant": "plants.base",
+    "Rollout": "sim.loop",
+    "RunResult": "sim.runner",
     "Controller": "controllers.base",
     "StepInput": "controllers.base",
     "CONTROLLER_NAMES": "controllers",
     "Dataset": "gp.dataset",
-    "GPModel": "gp.model",
+    "GPModel": "gp.exact",
     "GpnftError": "errors",
     "ConfigError": "errors",
     "DataError": "errors",
-    "DivergenceError": "errors",
+    "ModelError": "errors",
 }
 __all__ = [
     "__version__",
@@ -83,7 +80,7 @@ __all__ = [
     "GpnftError",
     "ConfigError",
     "DataError",
-    "DivergenceError",
+    "ModelError",
 ]
 
 if TYPE_CHECKING:
@@ -108,12 +105,12 @@ if TYPE_CHECKING:
     from .config import Scenario
     from .controllers import CONTROLLER_NAMES
     from .controllers.base import Controller, StepInput
-    from .errors import ConfigError, DataError, DivergenceError, GpnftError
+    from .errors import ConfigError, DataError, GpnftError, ModelError
     from .gp.dataset import Dataset
-    from .gp.model import GPModel
-    from .plant import Plant
-    from .runner import RunResult
-    from .simulate import Rollout
+    from .gp.exact import GPModel
+    from .plants.base import Plant
+    from .sim.loop import Rollout
+    from .sim.runner import RunResult
 
 
 def __getattr__(name: str) -> Any:
@@ -128,16 +125,3 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return sorted(__all__)
-
-
-class _Package(types.ModuleType):
-    """Keeps API functions from being replaced by same-named submodules when those are imported
-    (the import system binds ``gpnft.simulate`` to the module otherwise)."""
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        if name in _API and isinstance(value, types.ModuleType):
-            return
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package

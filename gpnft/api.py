@@ -35,12 +35,12 @@ if TYPE_CHECKING:
     from .config import Scenario
     from .controllers.base import Controller
     from .gp.dataset import Dataset
-    from .gp.model import GPModel
+    from .gp.exact import GPModel
     from .gp.online import OnlineGP
     from .gp.sparse import SparseGP
-    from .plant import Plant
-    from .runner import RunResult
-    from .simulate import Rollout
+    from .plants.base import Plant
+    from .sim.loop import Rollout
+    from .sim.runner import RunResult
 
 Progress = Callable[[int], None]  # called with the number of steps done so far
 ProgressFactory = Callable[[int, str], Progress]  # (total steps, label) -> progress callback
@@ -66,14 +66,14 @@ def load_scenario(path: str | Path, overrides: Overrides = ()) -> Scenario:
     validated (types, physical ranges, the paper's exponent conditions, formulas finite over
     the horizon); raises :class:`~gpnft.errors.ConfigError` otherwise.
     """
-    from .config import load_scenario as _load
+    from .plants.scenario import load_scenario as _load
 
     return _load(path, _override_strings(overrides))
 
 
 def scenario_from_dict(data: Mapping[str, Any], source: str = "<memory>") -> Scenario:
     """Validate a scenario given as a mapping (the YAML file's content), e.g. one built in code."""
-    from .config import scenario_from_dict as _from_dict
+    from .plants.scenario import scenario_from_dict as _from_dict
 
     return _from_dict(dict(data), source)
 
@@ -84,7 +84,7 @@ def build_plant(scenario: Scenario) -> Plant:
     ``plant.model`` / ``plant.data`` are the true ``MjModel`` / ``MjData``; ``plant.n`` the
     number of actuated axes; ``plant.u_low`` / ``plant.u_high`` the actuator limits (n,).
     """
-    from .plant import Plant
+    from .plants.base import Plant
 
     return Plant(scenario)
 
@@ -93,10 +93,10 @@ def make_controller(name: str, scenario: Scenario, model: str | Path | GPModel |
     """A controller by name (``gpnft.CONTROLLER_NAMES``) with the scenario's parameters.
 
     ``gp-nfttsm`` needs ``model``: a model file from :func:`save_model` / ``gpnft train``, or a
-    :class:`~gpnft.gp.model.GPModel` in memory; it must have been trained for this scenario (or
+    :class:`~gpnft.gp.exact.GPModel` in memory; it must have been trained for this scenario (or
     one it extends) with the same GP inputs.
     """
-    from .runner import make_controller as _make
+    from .sim.runner import make_controller as _make
 
     return _make(name, scenario, model)
 
@@ -109,13 +109,13 @@ def simulate(
     progress: Progress | None = None,
     model: str | Path | GPModel | None = None,
 ) -> Rollout:
-    """Run the closed loop and return the :class:`~gpnft.simulate.Rollout` (arrays per step).
+    """Run the closed loop and return the :class:`~gpnft.sim.loop.Rollout` (arrays per step).
 
     ``controller`` is a controller object or a name (then ``model`` is used for gp-nfttsm).
     ``duration`` (s) defaults to ``simulation.duration``. A run that diverges stops early and
     says why in ``rollout.status`` (``rollout.ok`` is False); it does not raise.
     """
-    from .simulate import simulate as _simulate
+    from .sim.loop import simulate as _simulate
 
     ctrl = make_controller(controller, scenario, model) if isinstance(controller, str) else controller
     return _simulate(scenario, ctrl, plant=plant, duration=duration, progress=progress)
@@ -124,7 +124,7 @@ def simulate(
 def compute_metrics(rollout: Rollout) -> dict:
     """IAE, ITAE, convergence times Tp/Tv (s), steady-state errors, effort, chattering per axis,
     and the estimate quality of d when the controller has one; the ``metrics.json`` content."""
-    from .metrics import compute_metrics as _metrics
+    from .sim.metrics import compute_metrics as _metrics
 
     return _metrics(rollout)
 
@@ -142,7 +142,7 @@ def run(
     ``on_chunk(rows, k0)`` receives the rows simulated since the last call, every fraction of a
     second of simulated time (live streaming, see :class:`gpnft.recording.LiveRecording`).
     """
-    from .runner import run_controller
+    from .sim.runner import run_controller
 
     ctrl = make_controller(controller, scenario, model) if isinstance(controller, str) else controller
     return run_controller(scenario, ctrl, plant=plant, progress=progress, on_chunk=on_chunk)
@@ -161,8 +161,8 @@ def compare(
     With ``out``, writes what ``gpnft compare`` writes there: ``<controller>/metrics.json``,
     ``table.md``, ``table.csv`` and (``record``) ``compare.rrd``. Without it, nothing is written.
     """
-    from .compare import compare as _compare
-    from .compare import default_controllers
+    from .studies.compare import compare as _compare
+    from .studies.compare import default_controllers
 
     names = list(controllers) if controllers else default_controllers(scenario, model is not None)[0]
     if out is not None:
@@ -195,7 +195,7 @@ def collect(
     ``dataset.meta`` the layout and provenance. ``log`` receives progress text (default: silent).
     """
     from .config import MAX_SAMPLES, MAX_SEED
-    from .gp.dataset import collect as _collect
+    from .sim.collect import collect as _collect
 
     c = scenario.collect
     samples = c.samples if samples is None else samples
@@ -232,31 +232,9 @@ def train_options(
 ) -> dict:
     """The training options :func:`train` will use: each given value, else the scenario's ``gp``
     section stored in the dataset; validated (one-line :class:`GpnftError` naming the option)."""
-    from .config import MAX_GP_POINTS, MAX_SEED
+    from .gp.exact import train_options as _options
 
-    d = dataset.meta.get("gp_defaults") or {}
-    opts = {
-        "ard": d.get("ard", False) if ard is None else ard,
-        "restarts": d.get("restarts", 0) if restarts is None else restarts,
-        "max_points": d.get("max_points", 1005) if max_points is None else max_points,
-        "holdout": d.get("holdout", 0.2) if holdout is None else holdout,
-        "noise_floor": d.get("noise_floor", 1e-6),
-        "fit_points": d.get("fit_points", 300) if fit_points is None else fit_points,
-    }
-    if not isinstance(opts["ard"], bool):
-        raise GpnftError(f"ard: must be true or false, got {opts['ard']!r}")
-    limits = (("restarts", 0, 100), ("max_points", 2, MAX_GP_POINTS), ("fit_points", 0, MAX_GP_POINTS), ("seed", 0, MAX_SEED))
-    for key, lo, hi in limits:
-        v = seed if key == "seed" else opts[key]
-        if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-            raise GpnftError(f"{key}: must be an integer in [{lo}, {hi}], got {v!r}")
-    h = opts["holdout"]
-    if isinstance(h, bool) or not isinstance(h, (int, float)) or not 0 <= h < 0.9:
-        raise GpnftError(f"holdout: must be a fraction in [0, 0.9), got {h!r}")
-    n_fit = min(len(dataset.X), opts["max_points"])
-    if n_fit - (int(round(h * n_fit)) if h > 0 else 0) < 2:
-        raise GpnftError(f"holdout: {h:g} of {n_fit} points leaves fewer than 2 to fit; lower it or collect more samples")
-    return opts
+    return _options(dataset, ard, restarts, max_points, holdout, fit_points, seed)
 
 
 def train(
@@ -280,7 +258,7 @@ def train(
     """
     import numpy as np
 
-    from .gp.model import train_gp
+    from .gp.exact import train_gp
 
     opts = train_options(dataset, ard, restarts, max_points, holdout, fit_points, seed)
     try:
@@ -315,7 +293,7 @@ def load_model(path: str | Path) -> GPModel | SparseGP | OnlineGP:
 
 def save_model(model: GPModel | SparseGP | OnlineGP, path: str | Path) -> Path:
     """Write a GP model (exact, sparse or online) as ``.npz`` (atomically)."""
-    from .gp.model import GPModel, save_gp
+    from .gp.exact import GPModel, save_gp
     from .gp.online import OnlineGP, save_online
     from .gp.sparse import SparseGP, save_sparse
 
@@ -340,11 +318,11 @@ def write_recording(
     gp_info: dict | None = None,
 ) -> Path:
     """Write one Rerun ``.rrd`` with every rollout (same scenario) on shared plots, a 3D scene
-    and the blueprint of the paper's figures. ``plant`` is the :class:`~gpnft.plant.Plant` (or its
+    and the blueprint of the paper's figures. ``plant`` is the :class:`~gpnft.plants.base.Plant` (or its
     ``MjModel``) the rollouts ran on; the metrics table defaults to one built from the rollouts."""
-    from .metrics import compute_metrics as _metrics
-    from .metrics import markdown_table
     from .recording import write_recording as _write
+    from .sim.metrics import compute_metrics as _metrics
+    from .sim.metrics import markdown_table
 
     if not rollouts:
         raise GpnftError("write_recording: no rollout to record")

@@ -109,7 +109,7 @@ def _fail(message: str) -> None:
 
 
 def _load(config: Path, overrides: list[str], duration: float | None = None, dt: float | None = None):
-    from .config import load_scenario
+    from .plants.scenario import load_scenario
 
     ov = list(overrides)
     if duration is not None:
@@ -157,7 +157,7 @@ def _run_one(sc, name, model, plant, quiet, live=None, rrd=None):
             return api.run(sc, ctrl, plant=plant, progress=bar)
         finally:
             bar.close()
-    from .metrics import markdown_table
+    from .sim.metrics import markdown_table
 
     with live.open(rrd, sc, plant.model, [ctrl]) as stream:  # streams while simulating, writes rrd too
         bar = _Progress(steps, f"{sc.name}/{name}", quiet)
@@ -216,7 +216,7 @@ def run(
     """Run one controller on a scenario: prints metrics, writes metrics.json and run.rrd."""
     from . import api
     from .files import check_output_dir, write_json
-    from .metrics import format_table, markdown_table
+    from .sim.metrics import format_table, markdown_table
 
     try:
         sc = _load(config, set_, duration, dt)
@@ -353,10 +353,10 @@ def compare(
     spawn: bool = typer.Option(False, "--spawn", help=_SPAWN_HELP),
 ) -> None:
     """Run several controllers on one scenario: table.md, table.csv, per-controller metrics, compare.rrd."""
-    from .compare import compare as run_compare
-    from .compare import default_controllers
     from .files import check_output_dir
-    from .metrics import markdown_table
+    from .sim.metrics import markdown_table
+    from .studies.compare import compare as run_compare
+    from .studies.compare import default_controllers
 
     try:
         sc = _load(config, set_, duration)
@@ -391,7 +391,7 @@ def reproduce(
 ) -> None:
     """From nothing: collect -> train -> compare for both benchmarks; writes OUT/report.md."""
     from .files import check_output_dir
-    from .reproduce import reproduce as run_reproduce
+    from .studies.reproduce import reproduce as run_reproduce
 
     try:
         check_output_dir(out)
@@ -423,9 +423,9 @@ def sweep(
     """Parameter study: run one controller over a grid of config values; writes OUT/sweep.csv."""
     import time
 
-    from .config import load_scenario
     from .files import check_output_dir, write_text
-    from .sweep import parse_grid, run_sweep, sweep_csv
+    from .plants.scenario import load_scenario
+    from .studies.sweep import parse_grid, run_sweep, sweep_csv
 
     try:
         _check_int("--jobs", jobs, 1, 256)
@@ -468,7 +468,7 @@ def montecarlo(
 ) -> None:
     """Monte Carlo over model mismatch: per sample draw, collect, train, run every controller; OUT/summary.md."""
     from .files import check_output_dir
-    from .montecarlo import montecarlo as run_montecarlo
+    from .studies.montecarlo import montecarlo as run_montecarlo
 
     names = [c.strip() for c in controllers.split(",") if c.strip()] if controllers else None
     try:
@@ -487,7 +487,7 @@ def front(
     out: Path = typer.Option(..., "--out", "-o", help="Output folder (front.csv, front.md, front.png)"),
     controllers: str = typer.Option("nfttsm,tde-nfttsm,eso-ntsm,anftsm,pid", "--controllers", help="Comma-separated names"),
     scales: str = typer.Option("0.25,0.5,1,2,4", "--scales", help="Multipliers of each controller's knob"),
-    knob: list[str] = typer.Option([], "--knob", help="controller=knob, e.g. eso-ntsm=sigma (gpnft/front.py)"),
+    knob: list[str] = typer.Option([], "--knob", help="controller=knob, e.g. eso-ntsm=sigma (gpnft/studies/front.py)"),
     model: Path | None = typer.Option(None, "--model", "-m", help="GP model for gp-nfttsm"),
     set_: list[str] = typer.Option([], "--set", help="Fixed overrides for every run"),
     jobs: int = typer.Option(2, "--jobs", "-j", help="Parallel processes"),
@@ -498,9 +498,9 @@ def front(
     import time
 
     from .files import check_output_dir, write_json, write_text
-    from .front import front_csv, front_markdown, front_tasks, parse_knobs, parse_scales, plot_front, summarise
-    from .runner import make_controller
-    from .sweep import run_tasks
+    from .sim.runner import make_controller
+    from .studies.front import front_csv, front_markdown, front_tasks, parse_knobs, parse_scales, plot_front, summarise
+    from .studies.sweep import run_tasks
 
     try:
         _check_int("--jobs", jobs, 1, 256)
@@ -540,7 +540,7 @@ def describe(
     set_: list[str] = typer.Option([], "--set", help="Override any field: section.field=value"),
 ) -> None:
     """Print the truth beside the nominal model: per body mass, COM, inertia; per joint damping, friction, limits."""
-    from .describe import describe as describe_scenario
+    from .plants.describe import describe as describe_scenario
 
     try:
         typer.echo(describe_scenario(_load(config, set_)))
@@ -555,7 +555,7 @@ def bound(
     target: float | None = typer.Option(None, "--target", help="Also list the (θ, ψ) that give this T_max (s)"),
 ) -> None:
     """The fixed-time bound T1, T2, T_max of law (25) (SPEC section 5) for the config's parameters."""
-    from .bound import equal_theta_psi, fixed_time_bound, psi_for
+    from .sim.bound import equal_theta_psi, fixed_time_bound, psi_for
 
     try:
         sc = _load(config, set_)
@@ -578,10 +578,11 @@ def bound(
 @app.command()
 def scenarios() -> None:
     """List the shipped scenarios (usable by name wherever a CONFIG is asked) with their descriptions."""
-    from .scenarios import describe, scenarios_dir
+    from .config.loading import describe_shipped
+    from .config.scenarios import scenarios_dir
 
     try:
-        rows = describe()
+        rows = describe_shipped()
         width = max((len(n) for n, _ in rows), default=0)
         for name, text in rows:
             typer.echo(f"{name:<{width}}  {text}")
@@ -597,7 +598,7 @@ def init(
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite an existing NAME.yaml"),
 ) -> None:
     """Write an editable copy of a shipped scenario, with its comments, as FOLDER/NAME.yaml."""
-    from .scenarios import init as init_scenario
+    from .plants.scenario import init_scenario
 
     try:
         path = init_scenario(name, folder, force)
@@ -613,8 +614,8 @@ def schema(
     """JSON Schema of scenario files, for YAML-aware editors (see docs/packaging.md)."""
     import json
 
+    from .config.schema import scenario_schema
     from .files import check_output_file, write_text
-    from .schema import scenario_schema
 
     text = json.dumps(scenario_schema(), indent=2) + "\n"
     if out is None:

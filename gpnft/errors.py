@@ -33,5 +33,16 @@ class Interrupted(KeyboardInterrupt):
     """Ctrl-C, with a note on what was kept; the CLI prints the note as its one line (exit 130)."""
 
 
-class DivergenceError(GpnftError):
-    """The closed loop produced a non-finite state or MuJoCo flagged an instability."""
+class ModelError(GpnftError):
+    """An MJCF file has an element the controller cannot handle (message names file and element)."""
+
+    def __init__(self, path: str, element: str, why: str):
+        self.path = str(path)
+        self.element = element
+        super().__init__(f"{path}: {element}: {why}")
+
+
+def describe_exception(exc: BaseException) -> str:
+    """``Type: message`` on one line, for failures reported inside a study's results."""
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__

@@ -58,7 +58,7 @@ import yaml
 from .config import Scenario
 from .errors import GpnftError
 from .files import atomic_path
-from .simulate import CHUNK_S, Rollout
+from .sim.loop import CHUNK_S, Rollout
 from .versions import versions
 
 TIMELINE = "time"

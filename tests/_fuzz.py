@@ -10,7 +10,7 @@ from pathlib import Path
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
-from gpnft.config import _read_raw
+from gpnft.config import read_raw as _read_raw
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIGS = ROOT / "configs"

@@ -17,14 +17,14 @@ def rdv_path() -> Path:
 
 @pytest.fixture
 def arm(arm_path):
-    from gpnft.config import load_scenario
+    from gpnft.plants.scenario import load_scenario
 
     return load_scenario(arm_path)
 
 
 @pytest.fixture
 def rdv(rdv_path):
-    from gpnft.config import load_scenario
+    from gpnft.plants.scenario import load_scenario
 
     return load_scenario(rdv_path)
 

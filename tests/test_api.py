@@ -110,11 +110,13 @@ def test_compare_in_memory_writes_nothing(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_api_functions_are_not_shadowed_by_same_named_modules():
-    import gpnft.compare
-    import gpnft.simulate  # noqa: F401  (the modules gpnft/simulate.py and gpnft/compare.py)
+def test_api_functions_are_the_package_attributes():
+    """``gpnft.simulate`` and ``gpnft.compare`` are the API functions; the modules they call live in
+    the layers (gpnft.sim.loop, gpnft.studies.compare) and importing those changes nothing."""
+    import gpnft.sim.loop  # noqa: F401
+    import gpnft.studies.compare  # noqa: F401
     from gpnft import api
-    from gpnft.simulate import Rollout
+    from gpnft.sim.loop import Rollout
 
     assert gpnft.simulate is api.simulate and gpnft.compare is api.compare
-    assert Rollout.__module__ == "gpnft.simulate"
+    assert Rollout.__module__ == "gpnft.sim.loop"

@@ -87,7 +87,7 @@ def test_diverging_run_leaves_no_mujoco_log_in_the_working_folder(tmp_path):
 def test_mujoco_warnings_go_to_the_gpnft_logger(tmp_path, monkeypatch, caplog):
     import mujoco
 
-    import gpnft.plant as plant
+    import gpnft.plants.base as plant
 
     monkeypatch.chdir(tmp_path)
     assert mujoco.get_mju_user_warning() is not None  # installed at import

@@ -7,7 +7,7 @@ from gpnft.controllers import StepInput
 from gpnft.controllers.anftsm import ANFTSM
 from gpnft.controllers.eso import ESO
 from gpnft.controllers.eso_ntsm import ESONTSM
-from gpnft.simulate import simulate
+from gpnft.sim.loop import simulate
 
 
 def test_eso_converges_to_a_constant_disturbance_within_its_bandwidth_time():
@@ -93,7 +93,7 @@ def test_anftsm_cancels_the_nominal_model(arm):
 
 
 def test_all_controllers_converge_on_the_rendezvous_under_the_thrust_limit(rdv):
-    from gpnft.runner import make_controller
+    from gpnft.sim.runner import make_controller
 
     for name in ("nfttsm", "pid", "eso-ntsm", "anftsm"):
         ro = simulate(rdv, make_controller(name, rdv), record_scene=False)
@@ -103,7 +103,7 @@ def test_all_controllers_converge_on_the_rendezvous_under_the_thrust_limit(rdv):
 
 
 def test_oracle_is_the_true_disturbance_one_step_late(arm):
-    from gpnft.runner import make_controller
+    from gpnft.sim.runner import make_controller
 
     ro = simulate(arm, make_controller("oracle-nfttsm", arm), duration=0.5, record_scene=False)
     np.testing.assert_allclose(ro.mu[1:], ro.d_true[:-1], rtol=1e-9, atol=1e-9)

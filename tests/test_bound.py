@@ -2,8 +2,8 @@
 
 import pytest
 
-from gpnft.bound import bound_check, equal_theta_psi, fixed_time_bound, psi_for
-from gpnft.runner import make_controller, run_controller
+from gpnft.sim.bound import bound_check, equal_theta_psi, fixed_time_bound, psi_for
+from gpnft.sim.runner import make_controller, run_controller
 
 
 def test_bound_against_a_hand_computation_for_the_arm(arm):

@@ -195,7 +195,7 @@ def test_uniform_collect_and_isotropic_train(tmp_path, arm_path):
     res = runner.invoke(app, ["train", str(data), "--out", str(model), "--isotropic", "--holdout", "0.2"])
     assert res.exit_code == 0, res.output
     assert "(isotropic)" in res.output
-    from gpnft.gp.model import load_gp
+    from gpnft.gp.exact import load_gp
 
     m = load_gp(model)
     assert m.meta["strategy"] == "uniform" and not m.meta["ard"]

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import yaml
 
-from gpnft.config import load_scenario
+from gpnft.config.formula import Formula, FormulaError
 from gpnft.errors import ConfigError
-from gpnft.expr import Formula, FormulaError
+from gpnft.plants.scenario import load_scenario
 
 
 def _write(tmp_path, arm_path, edit):

@@ -8,8 +8,8 @@ import pytest
 from typer.testing import CliRunner
 
 from gpnft.cli import app
-from gpnft.engine import Engine, TaskFailure
 from gpnft.errors import GpnftError
+from gpnft.studies.engine import Engine, TaskFailure
 
 runner = CliRunner()
 

@@ -9,7 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from gpnft.gp.model import load_gp
+from gpnft.gp.exact import load_gp
 
 ROOT = Path(__file__).resolve().parent.parent
 

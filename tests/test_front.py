@@ -9,8 +9,8 @@ from typer.testing import CliRunner
 
 from gpnft.cli import app
 from gpnft.errors import GpnftError
-from gpnft.front import iae_at, knob_overrides
-from gpnft.runner import make_controller, run_controller
+from gpnft.sim.runner import make_controller, run_controller
+from gpnft.studies.front import iae_at, knob_overrides
 
 runner = CliRunner()
 
@@ -54,7 +54,7 @@ def test_front_end_to_end_matches_single_runs(tmp_path, arm_path, arm):
         ("pid", "0.5"),
         ("pid", "2"),
     ]
-    from gpnft.config import load_scenario
+    from gpnft.plants.scenario import load_scenario
 
     sc = load_scenario(arm_path, ["simulation.duration=0.3", *knob_overrides(arm, "pid", None, 2.0)])
     m = run_controller(sc, make_controller("pid", sc)).metrics

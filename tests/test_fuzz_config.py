@@ -12,8 +12,8 @@ from _fuzz import bounded, fresh_dir, mutated_scenario
 from hypothesis import given
 from hypothesis import strategies as st
 
-from gpnft.config import load_scenario
 from gpnft.errors import ConfigError, GpnftError
+from gpnft.plants.scenario import load_scenario
 
 
 def _write(folder, data) -> object:

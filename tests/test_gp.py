@@ -5,14 +5,16 @@ import pytest
 
 from gpnft.controllers import NFTTSM, StepInput
 from gpnft.errors import DataError
-from gpnft.gp.dataset import collect, load_dataset, save_dataset
+from gpnft.gp.dataset import load_dataset, save_dataset
+from gpnft.gp.exact import load_gp, save_gp, train_gp
 from gpnft.gp.features import FeatureWriter, build_features, feature_names
-from gpnft.gp.model import load_gp, save_gp, to_sklearn, train_gp
+from gpnft.sim.collect import collect
+from tests.sklearn_reference import to_sklearn
 
 
 @pytest.fixture(scope="module")
 def small(tmp_path_factory):
-    from gpnft.config import load_scenario
+    from gpnft.plants.scenario import load_scenario
     from tests.conftest import ROOT
 
     sc = load_scenario(ROOT / "configs" / "arm.yaml", ["simulation.duration=2.0"])
@@ -25,13 +27,13 @@ def small(tmp_path_factory):
 def test_labels_are_the_lumped_disturbance(small, arm):
     """d = q'' - H0^-1 u: with u = 0 and the arm at rest, d is the true free acceleration."""
     sc, ds, _ = small
-    from gpnft.config import scenario_from_dict
+    from gpnft.plants.scenario import scenario_from_dict
 
     raw = dict(arm.raw)
     raw["collect"] = dict(raw["collect"], strategy="uniform")
     sc_u = scenario_from_dict(raw, "test")
     d = collect(sc_u, samples=5, strategy="uniform", seed=0, log=lambda *_: None)
-    from gpnft.plant import Plant
+    from gpnft.plants.base import Plant
 
     plant = Plant(sc_u)
     names = d.meta["feature_names"]
@@ -131,7 +133,7 @@ def test_pickled_or_broken_files_are_refused(tmp_path):
 
 def test_gp_compensation_beats_none_on_short_arm_run(small):
     """End to end (small): a GP trained on the no-GP rollout lowers the IAE on both joints."""
-    from gpnft.simulate import simulate
+    from gpnft.sim.loop import simulate
 
     sc, ds, _ = small
     model = train_gp(ds.X, ds.Y, ds.meta, ard=True, holdout=0.0, seed=0, log=lambda *_: None)

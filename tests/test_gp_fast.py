@@ -6,9 +6,10 @@ import pytest
 from gpnft.controllers import StepInput
 from gpnft.errors import DataError
 from gpnft.gp.compensator import load_model, make_compensator
-from gpnft.gp.model import train_gp
+from gpnft.gp.exact import train_gp
+from gpnft.gp.kernels import pivoted_cholesky_points
 from gpnft.gp.online import OnlineGP, load_online, save_online
-from gpnft.gp.sparse import SparseGP, load_sparse, pivoted_cholesky_points, save_sparse
+from gpnft.gp.sparse import SparseGP, load_sparse, save_sparse
 
 
 @pytest.fixture(scope="module")
@@ -189,7 +190,7 @@ def test_online_cold_start_learns_on_the_arm(arm):
     and tracks better than u_wGPR; size and update cost are recorded per step."""
     import dataclasses
 
-    from gpnft.runner import make_controller, run_controller
+    from gpnft.sim.runner import make_controller, run_controller
 
     sc = dataclasses.replace(arm, gp=dataclasses.replace(arm.gp, online=True, budget=32))
     sc = dataclasses.replace(sc, simulation=dataclasses.replace(sc.simulation, duration=3.0))
@@ -257,8 +258,8 @@ def test_fast_training_fits_hyperparameters_on_a_subset_and_conditions_on_all():
 
 
 def test_bad_gp_fields_are_one_line_errors(arm_path):
-    from gpnft.config import load_scenario
     from gpnft.errors import ConfigError
+    from gpnft.plants.scenario import load_scenario
 
     with pytest.raises(ConfigError, match=r"gp\.forgetting.*must be in \(0, 1\]"):
         load_scenario(arm_path, ["gp.forgetting=0"])
@@ -307,7 +308,7 @@ def test_parallel_training_gives_the_same_model_as_serial():
 
 @pytest.mark.parametrize("rule", ["random", "stratified", "pivoted"])
 def test_hyperparameter_subsets_are_distinct_points_of_the_fitting_part(rule):
-    from gpnft.gp.model import hyper_subset
+    from gpnft.gp.exact import hyper_subset
 
     rng = np.random.default_rng(0)
     Xn = rng.normal(size=(200, 4))

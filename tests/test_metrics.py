@@ -1,6 +1,6 @@
 import numpy as np
 
-from gpnft.metrics import chattering, convergence_time
+from gpnft.sim.metrics import chattering, convergence_time
 
 
 def test_convergence_time():

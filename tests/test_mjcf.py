@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 import yaml
 
-from gpnft.config import load_scenario, models_dir
+from gpnft.config import models_dir
 from gpnft.errors import ConfigError, GpnftError
-from gpnft.plant import Plant
+from gpnft.plants.base import Plant
+from gpnft.plants.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 ASSETS = Path(__file__).resolve().parent / "assets"
@@ -163,7 +164,7 @@ def test_truth_additions_payload_and_extra_friction(tmp_path):
 
 
 def test_time_varying_payload_mass_reaches_mujoco(tmp_path):
-    from gpnft.runner import make_controller, run_controller
+    from gpnft.sim.runner import make_controller, run_controller
 
     truth = {"payload": {"body": "link7", "mass": "1.0 + 0.5*sin(10*t)"}}
     sc = arm7_scenario(tmp_path, **{"plant.truth": truth})
@@ -357,7 +358,7 @@ def test_wrong_number_of_axes_names_the_joints(tmp_path):
 
 
 def test_one_scalar_config_runs_on_models_of_different_n(tmp_path):
-    from gpnft.runner import make_controller, run_controller
+    from gpnft.sim.runner import make_controller, run_controller
 
     two = tmp_path / "two.xml"
     two.write_text(BASE.format(joint2=HINGE2, actuators='<motor name="m2" joint="j2"/>', extra=""))
@@ -420,7 +421,7 @@ def test_mesh_arm_asset_is_a_different_seven_dof_arm():
 
 
 def test_describe_shows_truth_beside_nominal(tmp_path):
-    from gpnft.describe import describe
+    from gpnft.plants.describe import describe
 
     sc = arm7_scenario(tmp_path, **{"plant.nominal": {"bodies": {"link4": {"mass_scale": 0.5}}}})
     text = describe(sc)
@@ -440,7 +441,7 @@ def test_gymnasium_assets_with_unactuated_dofs_are_refused(tmp_path):
 
 
 def test_describe_works_for_the_benchmark_plants(arm, rdv):
-    from gpnft.describe import describe
+    from gpnft.plants.describe import describe
 
     text = describe(arm)  # configs/arm.yaml: m1 = 2 kg true, 1.5 kg nominal; COM at l/2
     assert "| link1 | 2 / 1.5 | [0.175, 0, 0] / [0.17, 0, 0] |" in text

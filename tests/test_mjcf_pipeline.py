@@ -10,7 +10,7 @@ import pytest
 from typer.testing import CliRunner
 
 from gpnft.cli import app
-from gpnft.reproduce import ARM7_CONTROLLERS, arm7_checks
+from gpnft.studies.reproduce import ARM7_CONTROLLERS, arm7_checks
 
 ROOT = Path(__file__).resolve().parent.parent
 ARM7 = ROOT / "configs" / "arm7.yaml"

@@ -15,10 +15,10 @@ import pytest
 from typer.testing import CliRunner
 
 from gpnft.cli import app
-from gpnft.config import load_scenario
-from gpnft.distributions import Distribution, DrawError, draw_overrides
-from gpnft.mcreport import wilson
-from gpnft.montecarlo import plan
+from gpnft.config.distributions import Distribution, DrawError, draw_overrides
+from gpnft.plants.scenario import load_scenario
+from gpnft.studies.montecarlo_plan import plan
+from gpnft.studies.montecarlo_report import wilson
 
 runner = CliRunner()
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -4,8 +4,12 @@ import numpy as np
 import pytest
 
 from gpnft.controllers import NFTTSM, StepInput
-from gpnft.controllers.base import sig
 from gpnft.controllers.nfttsm import surface, surface_terms
+
+
+def sig(z: np.ndarray, a: float) -> np.ndarray:
+    """sig^a(z) = |z|^a sign(z), element-wise (allocating; for tests and analysis)."""
+    return np.abs(z) ** a * np.sign(z)
 
 
 def test_surface_derivative_matches_finite_differences(arm):

@@ -5,9 +5,9 @@ import io
 
 import pytest
 
-from gpnft.config import load_scenario
-from gpnft.noise_study import main
-from gpnft.runner import make_controller, run_controller
+from gpnft.plants.scenario import load_scenario
+from gpnft.sim.runner import make_controller, run_controller
+from gpnft.studies.noise_study import main
 
 
 def test_noise_study_rows_follow_the_levels(tmp_path, arm_path):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from gpnft.config import ArmParams, models_dir
-from gpnft.plant import Plant
+from gpnft.plants.base import Plant
 
 
 def lagrangian_arm(p: ArmParams, q, qd):
@@ -85,7 +85,7 @@ def test_arm_free_fall_acceleration_is_lagrangian(arm):
 def test_chaser_cw_dynamics(rdv):
     """H = m I, no MuJoCo bias; the applied CW force equals -(C e' + g) of SPEC section 7."""
     from gpnft.controllers import PID
-    from gpnft.simulate import simulate
+    from gpnft.sim.loop import simulate
 
     plant = Plant(rdv)
     H, b = mujoco_mass_bias(plant.model, np.array([80.0, 60.0, 50.0]), np.array([0.1, -0.2, 0.3]))
@@ -114,7 +114,7 @@ def test_actuator_limits_from_config(rdv):
 def test_payload_is_a_body_whose_mass_mujoco_sees(arm):
     import dataclasses
 
-    from gpnft.config import scenario_from_dict
+    from gpnft.plants.scenario import scenario_from_dict
 
     raw = dict(arm.raw)
     raw["plant"] = dict(raw["plant"], payload_mass="1.4 + sin(t)")

@@ -9,10 +9,10 @@ import pytest
 from rerun.chunk import RrdReader
 
 from gpnft.controllers import NFTTSM, PID
-from gpnft.metrics import compute_metrics, markdown_table
-from gpnft.plant import Plant
+from gpnft.plants.base import Plant
 from gpnft.recording import write_recording
-from gpnft.simulate import simulate
+from gpnft.sim.loop import simulate
+from gpnft.sim.metrics import compute_metrics, markdown_table
 
 
 def read(path):
@@ -79,8 +79,8 @@ def test_compare_recording_structure(tmp_path, request, scenario):
 def test_gp_band_is_recorded(tmp_path, arm):
     import dataclasses
 
-    from gpnft.gp.dataset import collect
-    from gpnft.gp.model import train_gp
+    from gpnft.gp.exact import train_gp
+    from gpnft.sim.collect import collect
 
     sc = dataclasses.replace(arm, simulation=dataclasses.replace(arm.simulation, duration=1.0))
     ds = collect(sc, samples=60, strategy="rollout", seed=0, rounds=1, log=lambda *_: None)

@@ -11,11 +11,11 @@ import pytest
 from rerun.chunk import RrdReader
 from test_recording import read
 
-from gpnft.config import load_scenario
 from gpnft.controllers import NFTTSM, PID
-from gpnft.plant import Plant
+from gpnft.plants.base import Plant
+from gpnft.plants.scenario import load_scenario
 from gpnft.recording import grid_columns, mesh_arrays, write_recording
-from gpnft.simulate import simulate
+from gpnft.sim.loop import simulate
 
 ARM7 = Path(__file__).parent / "assets" / "chain7_mesh.xml"
 AXES = [f"j{i}" for i in range(1, 8)]

@@ -12,10 +12,10 @@ from rerun.chunk import RrdReader
 from typer.testing import CliRunner
 
 import gpnft
-from gpnft import scenarios
 from gpnft.cli import app
-from gpnft.config import load_scenario
+from gpnft.config import scenarios
 from gpnft.errors import ConfigError, GpnftError
+from gpnft.plants.scenario import init_scenario, load_scenario
 from tests.conftest import ROOT
 
 runner = CliRunner()
@@ -130,7 +130,7 @@ def test_init_refuses_to_overwrite_without_force(tmp_path):
 
 def test_init_of_an_unknown_name_writes_nothing(tmp_path):
     with pytest.raises(GpnftError, match=r"^armm: no shipped scenario of that name \(scenarios: arm, "):
-        scenarios.init("armm", tmp_path)
+        init_scenario("armm", tmp_path)
     r = runner.invoke(app, ["init", "../arm", str(tmp_path)])
     assert r.exit_code == 2 and r.output.startswith("error: ../arm: no shipped scenario of that name")
     assert list(tmp_path.iterdir()) == []
@@ -166,14 +166,14 @@ def test_metrics_and_recording_carry_the_versions(tmp_path):
 
 
 def test_only_the_resolver_knows_the_configs_folder():
-    """Every other module reaches scenarios through gpnft.scenarios (names, or paths it is given)."""
+    """Every other module reaches scenarios through gpnft.config.scenarios (names, or paths it is given)."""
     package = ROOT / "gpnft"
     users = [p.relative_to(ROOT).as_posix() for p in package.rglob("*.py") if "configs" in p.read_text(encoding="utf-8")]
-    assert users == ["gpnft/scenarios.py"]
+    assert users == ["gpnft/config/scenarios.py"]
 
 
 def test_quick_reproduce_shortens_every_shipped_scenario():
-    from gpnft.reproduce import QUICK_HORIZON, QUICK_POINTS, _loader
+    from gpnft.studies.reproduce import QUICK_HORIZON, QUICK_POINTS, _loader
 
     for name in NAMES:
         full, quick = _loader(False)(name), _loader(True)(name)
@@ -195,5 +195,5 @@ def test_init_writes_nothing_when_the_copy_would_not_resolve(tmp_path, monkeypat
     assert load_scenario("odd").n == 7
     user = tmp_path / "user"
     with pytest.raises(ConfigError, match="field 'plant.model': no MJCF file 'beside.xml'"):
-        scenarios.init("odd", user)
+        init_scenario("odd", user)
     assert list(user.iterdir()) == []

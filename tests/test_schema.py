@@ -13,9 +13,11 @@ from typer.testing import CliRunner
 
 from gpnft import config
 from gpnft.cli import app
-from gpnft.config import _read_raw, load_scenario, scenario_from_dict
+from gpnft.config import read_raw as _read_raw
+from gpnft.config.convert import INTERNAL_FIELDS
+from gpnft.config.schema import LOADER_FILLED, PARTIAL, scenario_schema
 from gpnft.errors import ConfigError
-from gpnft.schema import LOADER_FILLED, PARTIAL, scenario_schema
+from gpnft.plants.scenario import load_scenario, scenario_from_dict
 from tests.conftest import ROOT
 
 CONFIGS = sorted(ROOT.joinpath("configs").glob("*.yaml"))
@@ -112,7 +114,7 @@ def _sections(cls, seen=None) -> dict:
 def test_every_section_and_field_is_in_the_schema():
     defs = scenario_schema()["definitions"]
     for name, cls in _sections(config.Scenario).items():
-        fields = [f for f in dataclasses.fields(cls) if f.name not in config.INTERNAL_FIELDS]
+        fields = [f for f in dataclasses.fields(cls) if f.name not in INTERNAL_FIELDS]
         filled = LOADER_FILLED.get(name, ())
         required = [
             f.name
@@ -126,7 +128,7 @@ def test_every_section_and_field_is_in_the_schema():
 
 
 def test_cli_writes_the_schema(tmp_path):
-    out = tmp_path / "gpnft.schema.json"
+    out = tmp_path / "gpnft.config.schema.json"
     r = CliRunner().invoke(app, ["schema", "-o", str(out)])
     assert r.exit_code == 0 and r.output == f"wrote {out}\n"
     assert json.loads(out.read_text()) == scenario_schema()

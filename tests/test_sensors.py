@@ -1,4 +1,4 @@
-"""The sensor model (gpnft/sensors.py) against its definitions, and its place in the closed loop."""
+"""The sensor model (gpnft/plants/sensors.py) against its definitions, and its place in the closed loop."""
 
 import math
 
@@ -6,12 +6,13 @@ import mujoco
 import numpy as np
 import pytest
 
-from gpnft.config import SensorsConfig, load_scenario
+from gpnft.config import SensorsConfig
 from gpnft.errors import ConfigError
-from gpnft.gp.dataset import measured_labels
-from gpnft.runner import make_controller
-from gpnft.sensors import Sensors, lowpass_gain, resolutions
-from gpnft.simulate import simulate
+from gpnft.plants.scenario import load_scenario
+from gpnft.plants.sensors import Sensors, lowpass_gain, resolutions
+from gpnft.sim.collect import measured_labels
+from gpnft.sim.loop import simulate
+from gpnft.sim.runner import make_controller
 
 HINGE, SLIDE = mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE
 

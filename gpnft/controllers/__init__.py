@@ -1,4 +1,4 @@
-"""Controllers behind one interface; `gpnft.runner.make_controller` builds them by name."""
+"""Controllers behind one interface; `gpnft.sim.runner.make_controller` builds them by name."""
 
 from __future__ import annotations
 

@@ -69,8 +69,3 @@ class Controller(ABC):
     def params(self) -> dict:
         """The controller's parameters, for metrics and recordings."""
         return {}
-
-
-def sig(z: np.ndarray, a: float) -> np.ndarray:
-    """sig^a(z) = |z|^a sign(z), element-wise (allocating; for tests and analysis)."""
-    return np.abs(z) ** a * np.sign(z)

@@ -10,7 +10,8 @@ from ..errors import DataError, GpnftError
 
 def load_model(path: str | Path):
     """A model file of any kind: exact (gpnft-gp/1), sparse or online, by its ``format``."""
-    from .model import FILE_KINDS, FORMAT, load_gp, load_npz
+    from .exact import load_gp
+    from .io import FILE_KINDS, FORMAT, load_npz
     from .online import ONLINE_FORMAT, load_online
     from .sparse import SPARSE_FORMAT, load_sparse
 
@@ -31,7 +32,7 @@ def make_compensator(scenario: Scenario, model_path):
     Online with a model uses the model's sparse posterior (M = ``gp.size``) as prior; online
     without one is a cold start.
     """
-    from .model import GPModel
+    from .exact import GPModel
     from .online import OnlineGP
     from .sparse import SparseGP
 

@@ -361,7 +361,7 @@ def save_online(model: OnlineGP, path: str | Path) -> Path:
 
 def load_online(path: str | Path) -> OnlineGP:
     """Rebuild a saved online GP; its saved state becomes the prior of the next run."""
-    from .model import load_npz
+    from .io import load_npz
     from .sparse import _SPARSE_NDIM, sparse_from_npz
 
     a, meta = load_npz(path, _ONLINE_NDIM)

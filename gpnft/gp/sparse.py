@@ -1,7 +1,7 @@
 """Sparse GP predictor (VFE/DTC) built from a trained exact model: per-step cost O(M F + M^2), not O(N^2).
 
 For each output j, with that output's kernel k_j (hyperparameters as scikit-learn learned them;
-standardised units as in :mod:`gpnft.gp.model`):
+standardised units as in :mod:`gpnft.gp.exact`):
 
 * **Inducing inputs** Z_j (M, F): greedy pivoted Cholesky of K_j(X, X) on the training inputs
   (each step takes the point whose conditional variance given the points already taken is
@@ -33,33 +33,9 @@ from ..controllers.base import StepInput
 from ..errors import DataError
 from ..files import json_default, write_npz
 from .features import FeatureWriter
+from .kernels import pivoted_cholesky_points
 
-PIVOT_TOL = 1e-10  # stop choosing inducing points when the conditional variance is below this * c
 JITTER = 1e-10  # added to K_mm's diagonal (relative to c), as the exact model adds 1e-10
-
-
-def pivoted_cholesky_points(Xs: np.ndarray, c: float, size: int, tol: float | None = None) -> np.ndarray:
-    """Indices (<= size) of the rows of Xs (inputs already divided by the length-scales) chosen greedily.
-
-    Kernel c exp(-|x - x'|^2 / 2). Cost O(N size^2) time, O(N size) memory.
-    """
-    N = len(Xs)
-    size = min(size, N)
-    diag = np.full(N, c)
-    rows = np.zeros((size, N))
-    chosen: list[int] = []
-    sq = 0.5 * np.sum(Xs * Xs, axis=1)
-    for i in range(size):
-        p = int(np.argmax(diag))
-        if diag[p] <= (PIVOT_TOL if tol is None else tol) * c:
-            break
-        kp = c * np.exp(Xs @ Xs[p] - sq - sq[p])
-        r = (kp - rows[:i].T @ rows[:i, p]) / np.sqrt(diag[p])
-        rows[i] = r
-        diag -= r * r
-        diag[p] = -np.inf
-        chosen.append(p)
-    return np.array(chosen, dtype=int)
 
 
 @dataclass
@@ -269,7 +245,7 @@ class SparseGP:
         for j, o in enumerate(self.outputs):
             k = len(o.Z)
             Z[j, :k], m[j, :k], S[j, :k, :k], L[j, :k, :k] = o.Z, o.weights_mean, o.weights_cov, o.L
-        from .model import scaling_and_kernel_arrays
+        from .io import scaling_and_kernel_arrays
 
         return {
             **scaling_and_kernel_arrays(self),
@@ -309,7 +285,7 @@ class SparseGP:
         }
 
     def check_compatible(self, scenario, path: str) -> None:
-        from .model import check_meta_compatible
+        from .exact import check_meta_compatible
 
         check_meta_compatible(self.meta, scenario, path)
 
@@ -364,7 +340,7 @@ def sparse_from_npz(a: dict, meta: dict, path: str | Path, prefix: str = "") -> 
 
 
 def load_sparse(path: str | Path) -> SparseGP:
-    from .model import load_npz
+    from .io import load_npz
 
     a, meta = load_npz(path, _SPARSE_NDIM)
     if meta.get("format") != SPARSE_FORMAT:

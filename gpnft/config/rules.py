@@ -1,0 +1,131 @@
+"""Rules across fields that need no plant model: the control law's exponent conditions
+(docs/theory.md), finite formulas over the horizon, sensor limits."""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import numpy as np
+
+from ..errors import ConfigError
+from .checks import MASS_RANGE, MAX_ABS_NUMBER, MAX_STEPS, format_number
+from .formula import Formula
+from .sections import ControllersConfig, NFTTSMConfig, Scenario, SensorsConfig
+
+
+def check_rules(rules: list[tuple[str, Any, str]], path: str, source: str, why: str) -> None:
+    """Check (name, predicate, message) rules in order; predicates are called lazily, so a
+    rule may divide by a parameter an earlier rule has shown to be non-zero."""
+    for name, ok, msg in rules:
+        if not ok():
+            raise ConfigError(source, f"{path}.{name}", f"{msg} ({why})")
+
+
+def check_nfttsm(c: NFTTSMConfig, source: str) -> None:
+    rules = [
+        ("alpha", lambda: c.alpha > 0, "must be > 0"),
+        ("beta", lambda: c.beta > 0, "must be > 0"),
+        ("r", lambda: c.r > 1, "must be > 1"),
+        ("rho2", lambda: c.rho2 > 1, "must be > 1"),
+        ("e", lambda: c.e * c.r > 1, "must satisfy e*r > 1"),
+        ("p", lambda: 1 / c.rho2 < c.p * c.r < 1, "must satisfy 1/rho2 < p*r < 1"),
+        ("rho4", lambda: c.rho4 > 1, "must be > 1"),
+        ("rho1", lambda: 0 < c.rho1 and c.rho4 * c.rho1 < 1, "must satisfy 0 < rho1 and rho4*rho1 < 1"),
+        ("rho3", lambda: 1 < c.rho3 * c.rho4 < c.rho4, "must satisfy 1 < rho3*rho4 < rho4"),
+        ("rho5", lambda: c.rho5 > 0, "must be > 0"),
+        ("rho6", lambda: c.rho6 > 0, "must be > 0"),
+        ("theta", lambda: 0 < c.theta < 1, "must be in (0, 1)"),
+        ("psi", lambda: 0 < c.psi < 1, "must be in (0, 1)"),
+    ]
+    check_rules(rules, "controllers.nfttsm", source, "SPEC section 2-3 conditions")
+
+
+def check_baselines(cc: ControllersConfig, source: str) -> None:
+    """The exponent conditions of the baselines' terminal surfaces (SPEC section 6)."""
+    if cc.eso_ntsm is not None:
+        g = cc.eso_ntsm
+        check_rules(
+            [("gamma", lambda: 1 < g.gamma < 2, "must satisfy 1 < gamma < 2")], "controllers.eso_ntsm", source, "NTSM surface"
+        )
+    if cc.anftsm is not None:
+        a = cc.anftsm
+        rules = [
+            ("xi1", lambda: 1 < a.xi1 < 2, "must satisfy 1 < xi1 < 2"),
+            ("xi2", lambda: a.xi2 > a.xi1, "must satisfy xi2 > xi1"),
+        ]
+        check_rules(rules, "controllers.anftsm", source, "fast terminal surface")
+
+
+AXIS_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,31}")
+_ORDER_TEXT = ("", "its first derivative ", "its second derivative ")
+_CHUNK = 1_000_000  # time points evaluated at once by the horizon checks
+
+
+def _first_bad_time(f: Formula, order: int, t: np.ndarray, lo: float, hi: float) -> tuple[float, float] | None:
+    """The first time (s) on the grid where the formula's derivative of ``order`` leaves [lo, hi]
+    (NaN included), and the value there; None if there is none."""
+    for i in range(0, len(t), _CHUNK):
+        tc = t[i : i + _CHUNK]
+        v = f.derivative(tc, order)
+        bad = ~((v >= lo) & (v <= hi))
+        if bad.any():
+            k = int(np.argmax(bad))
+            return float(tc[k]), float(v[k])
+    return None
+
+
+def check_horizon(sc: Scenario, source: str) -> None:
+    """Every formula (and each derivative the loop uses) is finite over the simulated horizon."""
+    sim = sc.simulation
+    steps = sc.steps
+    if steps > MAX_STEPS:
+        raise ConfigError(
+            source,
+            "simulation.duration",
+            f"with dt = {format_number(sim.dt)} s this is {steps} steps, at most {MAX_STEPS} are allowed",
+        )
+    t = np.arange(steps) * sim.dt
+    window = f"over the horizon [0, {format_number(sim.duration)}] s"
+    big = MAX_ABS_NUMBER
+    checks = [("disturbance", i, f, 0) for i, f in enumerate(sc.disturbance_formulas())]
+    checks += [("reference", i, f, o) for i, f in enumerate(sc.reference_formulas()) for o in range(3)]
+    for name, i, f, order in checks:
+        bad = _first_bad_time(f, order, t, -big, big)
+        if bad is not None:
+            raise ConfigError(
+                source,
+                f"{name}[{i}]",
+                f"{_ORDER_TEXT[order]}must stay finite and within +-{format_number(big)} {window}; "
+                f"at t = {bad[0]:.6g} s it is {bad[1]:.6g}",
+            )
+    payload = _payload_formula(sc)
+    if payload is not None:
+        lo, hi = MASS_RANGE
+        where, text = payload
+        bad = _first_bad_time(Formula(text), 0, t, lo, hi)
+        if bad is not None:
+            raise ConfigError(
+                source,
+                where,
+                f"must stay in [{format_number(lo)}, {format_number(hi)}] kg {window}; at t = {bad[0]:.6g} s it is {bad[1]:.6g}",
+            )
+
+
+def _payload_formula(sc: Scenario) -> tuple[str, str] | None:
+    """(field path, formula) of the scenario's payload mass, if it carries one."""
+    if sc.plant.payload_mass is not None:
+        return "plant.payload_mass", sc.plant.payload_mass
+    truth = sc.param_objects()[0]
+    payload = getattr(truth, "payload", None)
+    return ("plant.truth.payload.mass", payload.mass) if payload is not None else None
+
+
+def check_sensors(c: SensorsConfig, dt: float, source: str) -> None:
+    if c.velocity == "difference" and any(v > 0 for v in c.velocity_noise):
+        why = "must be 0 with velocity: difference (the velocity comes from the measured position)"
+        raise ConfigError(source, "sensors.velocity_noise", why)
+    nyquist = 0.5 / dt
+    for name in ("velocity_cutoff_hz", "acceleration_cutoff_hz"):
+        if getattr(c, name) >= nyquist:
+            raise ConfigError(source, f"sensors.{name}", f"must be below the Nyquist frequency 1/(2 dt) = {nyquist:g} Hz")

@@ -1,0 +1,349 @@
+"""The scenario's sections: frozen dataclasses whose type hints and field metadata are the schema.
+
+Nothing here reads files or knows a plant's model; :mod:`gpnft.config.loading` builds these from
+a YAML mapping and checks the rules that need no model, the plants layer the ones that do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from .checks import (
+    DT_RANGE,
+    LENGTH_RANGE,
+    MASS_RANGE,
+    MAX_ACTUATOR_LIMIT,
+    MAX_DURATION,
+    MAX_GP_POINTS,
+    MAX_PASSIVE,
+    MAX_SAMPLES,
+    MAX_SEED,
+    MAX_STATE,
+    SCALE_RANGE,
+    magnitude,
+    nonneg,
+    positive,
+    within,
+)
+from .checks import check as _check
+from .convert import build
+from .formula import Formula
+
+Vec = list[float]
+
+@dataclass(frozen=True)
+class ArmParams:
+    """Two-link arm: masses (kg) and lengths (m); COM at l/2, I = m l^2 / 4."""
+
+    m1: float = field(metadata=_check(within(*MASS_RANGE, lo_open=False)))
+    l1: float = field(metadata=_check(within(*LENGTH_RANGE, lo_open=False)))
+    m2: float = field(metadata=_check(within(*MASS_RANGE, lo_open=False)))
+    l2: float = field(metadata=_check(within(*LENGTH_RANGE, lo_open=False)))
+    gravity: float = field(default=9.81, metadata=_check(within(0.0, 1000.0, lo_open=False)))
+
+
+@dataclass(frozen=True)
+class ChaserParams:
+    """Chaser: mass (kg) and the target's mean orbital rate n0 (rad/s)."""
+
+    mass: float = field(metadata=_check(within(*MASS_RANGE, lo_open=False)))
+    n0: float = field(metadata=_check(within(0.0, 1.0, lo_open=False)))  # rad/s
+
+
+@dataclass(frozen=True)
+class MjcfJointExtra:
+    """Passive effects added to one joint of the truth (N m s/rad or N s/m; N m or N)."""
+
+    damping: float = field(default=0.0, metadata=_check(within(0.0, MAX_PASSIVE, lo_open=False)))
+    frictionloss: float = field(default=0.0, metadata=_check(within(0.0, MAX_PASSIVE, lo_open=False)))
+
+
+@dataclass(frozen=True)
+class MjcfPayload:
+    """A sphere carried by a named body of the truth; mass (kg) is a formula of t."""
+
+    body: str
+    mass: str
+    pos: Vec = field(default_factory=lambda: [0.0, 0.0, 0.0], metadata={"per_axis": False, "check": magnitude(LENGTH_RANGE[1])})
+    radius: float = field(default=0.03, metadata=_check(within(*LENGTH_RANGE, lo_open=False)))
+
+
+@dataclass(frozen=True)
+class MjcfTruth:
+    """``plant.truth`` of ``kind: mjcf``: the MJCF as written plus these additions.
+
+    ``damping``/``frictionloss`` are added to every controlled joint, ``joints: {name: {damping,
+    frictionloss}}`` to single ones; ``contacts: false`` (default) disables all contacts.
+    """
+
+    damping: float = field(default=0.0, metadata=_check(within(0.0, MAX_PASSIVE, lo_open=False)))
+    frictionloss: float = field(default=0.0, metadata=_check(within(0.0, MAX_PASSIVE, lo_open=False)))
+    joints: dict = field(default_factory=dict)
+    payload: MjcfPayload | None = None
+    contacts: bool = False
+
+
+@dataclass(frozen=True)
+class MjcfBodyNominal:
+    """Mis-parameterisation of one body in the nominal model (multiplies the global scales)."""
+
+    mass_scale: float = field(default=1.0, metadata=_check(within(*SCALE_RANGE, lo_open=False)))
+    inertia_scale: float | None = field(default=None, metadata=_check(within(*SCALE_RANGE, lo_open=False)))
+    com_shift: Vec = field(
+        default_factory=lambda: [0.0, 0.0, 0.0], metadata={"per_axis": False, "check": magnitude(LENGTH_RANGE[1])}
+    )
+
+
+@dataclass(frozen=True)
+class MjcfNominal:
+    """``plant.nominal`` of ``kind: mjcf``: the same MJCF with a declared mis-parameterisation.
+
+    Masses scale by ``mass_scale``, inertias about the COM by ``inertia_scale`` (default: the
+    mass scale), per body times ``bodies: {name: {mass_scale, inertia_scale, com_shift [m, body
+    frame]}}``. Damping, friction loss and armature are dropped unless ``keep_*`` is true.
+    """
+
+    mass_scale: float = field(default=1.0, metadata=_check(within(*SCALE_RANGE, lo_open=False)))
+    inertia_scale: float | None = field(default=None, metadata=_check(within(*SCALE_RANGE, lo_open=False)))
+    bodies: dict = field(default_factory=dict)
+    keep_damping: bool = False
+    keep_frictionloss: bool = False
+    keep_armature: bool = False
+
+
+@dataclass(frozen=True)
+class PlantConfig:
+    kind: Literal["two_link_arm", "cw_chaser", "mjcf"]
+    model: str
+    truth: dict = field(default_factory=dict)
+    nominal: dict = field(default_factory=dict)
+    actuator_limit: Vec | None = field(default=None, metadata=_check(within(0.0, MAX_ACTUATOR_LIMIT)))
+    payload_mass: str | None = None
+
+
+@dataclass(frozen=True)
+class SimulationConfig:
+    dt: float = field(metadata=_check(within(*DT_RANGE, lo_open=False)))
+    duration: float = field(metadata=_check(within(0.0, MAX_DURATION)))
+    q0: Vec = field(metadata=_check(magnitude(MAX_STATE)))
+    qd0: Vec = field(metadata=_check(magnitude(MAX_STATE)))
+    scene_hz: float = field(default=50.0, metadata=_check(within(0.0, 1e4)))
+    record_hz: float | None = field(default=None, metadata=_check(within(0.0, 1e7)))
+
+
+@dataclass(frozen=True)
+class NFTTSMConfig:
+    """Parameters of the control law (25) (SPEC sections 2-3)."""
+
+    alpha: float
+    beta: float
+    p: float
+    e: float
+    r: float
+    rho1: float
+    rho2: float
+    rho3: float
+    rho4: float
+    rho5: float
+    rho6: float
+    eps: float = field(metadata=_check(positive))
+    K_c: Vec = field(metadata=_check(nonneg))
+    k_var: float = field(default=0.0, metadata=_check(nonneg))
+    K_max: Vec = field(default_factory=lambda: [1.0e9], metadata=_check(positive))
+    D_bar: float = 0.0
+    theta: float = 0.5  # θ in (0, 1) of the fixed-time bound T_max (SPEC section 5; gpnft/sim/bound.py)
+    psi: float = 0.5  # ψ in (0, 1) of the same bound
+
+
+@dataclass(frozen=True)
+class PIDConfig:
+    kp: Vec = field(metadata=_check(nonneg))
+    ki: Vec = field(metadata=_check(nonneg))
+    kd: Vec = field(metadata=_check(nonneg))
+
+
+@dataclass(frozen=True)
+class ESONTSMConfig:
+    """Baseline (41): NTSM surface with a third-order extended state observer."""
+
+    sigma: float = field(metadata=_check(positive))
+    gamma: float = field(metadata=_check(positive))
+    K1: Vec = field(metadata=_check(nonneg))
+    K2: Vec = field(metadata=_check(nonneg))
+    rho: float = field(metadata=_check(positive))
+    observer_bandwidth: float = field(metadata=_check(positive))
+    xi: float = field(default=0.0, metadata=_check(nonneg))
+    eps: float = field(default=0.01, metadata=_check(positive))
+
+
+@dataclass(frozen=True)
+class ANFTSMConfig:
+    """Baseline (42): adaptive non-singular fast terminal sliding mode."""
+
+    xi1: float
+    xi2: float
+    varsigma: float = field(metadata=_check(nonneg))
+    k1: float = field(metadata=_check(positive))
+    k2: float = field(metadata=_check(positive))
+    k: Vec = field(metadata=_check(nonneg))
+    lambda0: float = field(metadata=_check(nonneg))
+    lambda1: float = field(metadata=_check(nonneg))
+    lambda2: float = field(metadata=_check(nonneg))
+    boundary_layer: float = field(default=0.0, metadata=_check(nonneg))
+    eps: float = field(default=0.01, metadata=_check(positive))
+
+
+@dataclass(frozen=True)
+class ControllersConfig:
+    nfttsm: NFTTSMConfig
+    pid: PIDConfig
+    eso_ntsm: ESONTSMConfig | None = None
+    anftsm: ANFTSMConfig | None = None
+
+
+GP_FEATURES = ("qdd", "qd", "q", "t", "phase")
+
+
+@dataclass(frozen=True)
+class GPConfig:
+    """Offline GP: its inputs, kernel and the online variance schedule."""
+
+    features: list[str] = field(default_factory=lambda: ["qdd", "qd", "q"])
+    phase_periods: Vec | None = field(default=None, metadata={"per_axis": False, "check": positive})
+    ard: bool = False
+    restarts: int = field(default=0, metadata=_check(within(0, 100, lo_open=False)))
+    max_points: int = field(default=1005, metadata=_check(within(2, MAX_GP_POINTS, lo_open=False)))
+    noise_floor: float = field(default=1e-6, metadata=_check(within(0.0, 1.0)))  # standardised units
+    variance_every: int = field(default=1, metadata=_check(within(1, 1_000_000_000, lo_open=False)))
+    holdout: float = 0.2
+    # speed and online learning (docs/gp-speed.md)
+    # hyperparameters on this many points; 0 = all
+    fit_points: int = field(default=300, metadata=_check(within(0, MAX_GP_POINTS, lo_open=False)))
+    method: Literal["exact", "sparse"] = "exact"  # per-step predictor of gp-nfttsm
+    # M, inducing points per output (sparse, online)
+    size: int = field(default=100, metadata=_check(within(1, MAX_GP_POINTS, lo_open=False)))
+    online: bool = False  # learn from each step's label d_k during the run
+    forgetting: float = 0.999  # per step, in (0, 1]: weights relax towards the prior by this factor
+    # random Fourier features of the online residual
+    budget: int = field(default=64, metadata=_check(within(1, 4096, lo_open=False)))
+    online_signal_std: float = field(default=1.0, metadata=_check(positive))  # of the online residual, units of d
+    online_noise_std: float = field(default=1.0e-2, metadata=_check(positive))  # label noise online, units of d
+    online_length_scale: float | None = field(default=None, metadata=_check(positive))  # standardised; None: model's
+    cold_length_scale: Vec | None = field(default=None, metadata={"per_axis": False, "check": positive})  # SI units
+    seed: int = field(default=0, metadata=_check(within(0, MAX_SEED, lo_open=False)))  # random Fourier features
+
+
+@dataclass(frozen=True)
+class CollectConfig:
+    """Algorithm 1: how training data are generated."""
+
+    samples: int = field(default=1005, metadata=_check(within(2, MAX_SAMPLES, lo_open=False)))
+    strategy: Literal["rollout", "uniform"] = "rollout"
+    seed: int = field(default=0, metadata=_check(within(0, MAX_SEED, lo_open=False)))
+    controller: Literal["nfttsm", "pid", "gp-nfttsm"] = "nfttsm"
+    rounds: int = field(default=1, metadata=_check(within(0, 20)))
+    q_range: list[Vec] | None = field(default=None, metadata=_check(magnitude(MAX_STATE)))
+    qd_range: list[Vec] | None = field(default=None, metadata=_check(magnitude(MAX_STATE)))
+    u_range: list[Vec] | None = field(default=None, metadata=_check(magnitude(MAX_ACTUATOR_LIMIT)))
+    t_range: Vec | None = field(default=None, metadata={"per_axis": False, "check": within(0.0, MAX_DURATION, lo_open=False)})
+
+
+@dataclass(frozen=True)
+class MetricsConfig:
+    position_threshold: Vec = field(metadata=_check(positive))
+    velocity_threshold: Vec = field(metadata=_check(positive))
+
+
+@dataclass(frozen=True)
+class SensorsConfig:
+    """Measurement model of q, q', q'' (gpnft/plants/sensors.py); the paper's exact signals unless ``enabled``.
+
+    Position: q + N(0, position_noise²), then rounded to the encoder resolution (2π/counts_per_rev
+    rad on hinge joints, 1/counts_per_metre m on slide joints; 0 = not quantised). Velocity:
+    ``direct`` = q' + N(0, velocity_noise²), ``difference`` = backward difference of the measured
+    position; either then through a first-order low-pass at velocity_cutoff_hz (0 = none).
+    Acceleration: backward difference of the measured velocity, low-pass at acceleration_cutoff_hz.
+    Every signal is delay_steps control steps old.
+    """
+
+    enabled: bool = False
+    seed: int = 0
+    counts_per_rev: float = field(default=0.0, metadata=_check(nonneg))
+    counts_per_metre: float = field(default=0.0, metadata=_check(nonneg))
+    position_noise: Vec = field(default_factory=lambda: [0.0], metadata=_check(nonneg))
+    velocity: Literal["direct", "difference"] = "direct"
+    velocity_noise: Vec = field(default_factory=lambda: [0.0], metadata=_check(nonneg))
+    velocity_cutoff_hz: float = field(default=0.0, metadata=_check(nonneg))
+    acceleration_cutoff_hz: float = field(default=0.0, metadata=_check(nonneg))
+    delay_steps: int = field(default=0, metadata=_check(nonneg))
+
+
+@dataclass(frozen=True)
+class MonteCarloConfig:
+    """``gpnft montecarlo``: what each sample draws and what counts as a success.
+
+    ``draw`` maps config paths to distribution strings (grammar in gpnft/config/distributions.py),
+    e.g. ``plant.nominal.m1: truth * uniform(0.7, 1.3)``; nested mappings mean dotted paths.
+    A controller succeeds on an axis when its run is ok, Tp <= ``tp_max`` (s; any finite Tp
+    when unset) and |e(T)| <= ``e_max`` (per axis; unchecked when unset).
+    """
+
+    draw: dict = field(default_factory=dict)
+    controllers: list[str] | None = None
+    tp_max: float | None = field(default=None, metadata=_check(positive))
+    e_max: Vec | None = field(default=None, metadata=_check(positive))
+    worst: int = field(default=5, metadata=_check(positive))
+    format: Literal["csv", "parquet"] = "csv"
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    description: str
+    axes: list[str]
+    plant: PlantConfig
+    simulation: SimulationConfig
+    disturbance: list[str]
+    reference: list[str]
+    controllers: ControllersConfig
+    metrics: MetricsConfig
+    gp: GPConfig = field(default_factory=GPConfig)
+    collect: CollectConfig = field(default_factory=CollectConfig)
+    sensors: SensorsConfig = field(default_factory=SensorsConfig)
+    montecarlo: MonteCarloConfig = field(default_factory=MonteCarloConfig)
+    extends: str | None = None
+    source: str = "<memory>"
+    raw: dict = field(default_factory=dict, compare=False, repr=False)
+    lineage: list[str] = field(default_factory=list)
+
+    @property
+    def n(self) -> int:
+        return len(self.axes)
+
+    @property
+    def steps(self) -> int:
+        """Control steps over the horizon: round(simulation.duration / simulation.dt)."""
+        return int(round(self.simulation.duration / self.simulation.dt))
+
+    def param_objects(self) -> tuple[ArmParams | ChaserParams | MjcfTruth, ArmParams | ChaserParams | MjcfNominal]:
+        if self.plant.kind == "mjcf":
+            return (
+                build(MjcfTruth, self.plant.truth, self.source, "plant.truth"),
+                build(MjcfNominal, self.plant.nominal, self.source, "plant.nominal"),
+            )
+        cls = ArmParams if self.plant.kind == "two_link_arm" else ChaserParams
+        return (
+            build(cls, self.plant.truth, self.source, "plant.truth"),
+            build(cls, self.plant.nominal, self.source, "plant.nominal"),
+        )
+
+    def axis_names(self, i: int) -> dict[str, float]:
+        """Per-axis constants a reference or disturbance formula may use: q0 (the axis' start), i (its index)."""
+        return {"q0": float(self.simulation.q0[i]), "i": float(i)}
+
+    def reference_formulas(self) -> list[Formula]:
+        return [Formula(s, self.axis_names(i)) for i, s in enumerate(self.reference)]
+
+    def disturbance_formulas(self) -> list[Formula]:
+        return [Formula(s, self.axis_names(i)) for i, s in enumerate(self.disturbance)]

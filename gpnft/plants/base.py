@@ -1,0 +1,238 @@
+"""MuJoCo plants: the true model, the controller's nominal model, and external forces.
+
+Both models are compiled from the same MJCF in ``models/`` through :class:`mujoco.MjSpec`,
+with the scenario's true and nominal parameters written into the same bodies, so the nominal
+model can never drift from the truth's structure. The nominal H0(q) and C0 q' + g0 come from
+MuJoCo on the nominal model; the Clohessy-Wiltshire terms of the chaser are added analytically
+(true ones as ``xfrc_applied`` on the plant, nominal ones into the nominal bias).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from ..config import ArmParams, ChaserParams, Scenario, models_dir
+from ..config.formula import Formula
+from ..errors import ConfigError
+from .payload import DEFAULT_RADIUS, add_payload, unit_inertia
+
+PAYLOAD_RADIUS = DEFAULT_RADIUS  # m, sphere carried at the arm's tip
+MUJOCO_LOG = logging.getLogger("gpnft.mujoco")
+
+
+def log_mujoco_warning(message: str) -> None:
+    """MuJoCo's warning callback: to the ``gpnft.mujoco`` logger instead of MUJOCO_LOG.TXT in the
+    working folder (MuJoCo writes that file only when no callback is installed)."""
+    MUJOCO_LOG.warning("MuJoCo warning: %s", " ".join(message.split()))
+
+
+def route_mujoco_warnings() -> None:
+    """Install :func:`log_mujoco_warning` unless the application has its own callback already.
+
+    Called at import; simulations swap in a silent callback while stepping (they report
+    divergence in ``Rollout.status``) and restore whatever was installed before.
+    """
+    if mujoco.get_mju_user_warning() is None:
+        mujoco.set_mju_user_warning(log_mujoco_warning)
+
+
+route_mujoco_warnings()
+_INERTIA_RATIO_AXIAL = 0.01  # inertia about a link's own axis, as a fraction of m l^2 / 4
+
+
+def _limit_actuators(spec: mujoco.MjSpec, limits: list[float] | None) -> None:
+    for i, act in enumerate(spec.actuators):
+        if limits is None:
+            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
+        else:
+            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.ctrlrange = [-limits[i], limits[i]]
+
+
+def _set_link(spec: mujoco.MjSpec, index: int, mass: float, length: float) -> None:
+    body = spec.body(f"link{index}")
+    inertia = mass * length**2 / 4.0
+    body.mass = mass
+    body.ipos = [length / 2.0, 0.0, 0.0]
+    body.inertia = [_INERTIA_RATIO_AXIAL * inertia, inertia, inertia]
+    spec.geom(f"link{index}_geom").fromto = [0.0, 0.0, 0.0, length, 0.0, 0.0]
+
+
+def arm_spec(params: ArmParams, payload_mass: float | None = None) -> mujoco.MjSpec:
+    """The two-link arm's spec with the given parameters (and an optional tip payload body)."""
+    spec = mujoco.MjSpec.from_file(str(models_dir() / "two_link_arm.xml"))
+    _set_link(spec, 1, params.m1, params.l1)
+    _set_link(spec, 2, params.m2, params.l2)
+    spec.body("link2").pos = [params.l1, 0.0, 0.0]
+    spec.site("tip").pos = [params.l2, 0.0, 0.0]
+    spec.option.gravity = [0.0, 0.0, -params.gravity]
+    if payload_mass is not None:
+        add_payload(spec.body("link2"), [params.l2, 0.0, 0.0], payload_mass, PAYLOAD_RADIUS)
+    return spec
+
+
+def chaser_spec(params: ChaserParams) -> mujoco.MjSpec:
+    spec = mujoco.MjSpec.from_file(str(models_dir() / "chaser.xml"))
+    spec.body("chaser").mass = params.mass
+    return spec
+
+
+@dataclass(frozen=True)
+class CWTerms:
+    """Clohessy-Wiltshire generalised forces C e' + g = Cm e' + Gm e (N), shape (3, 3) each."""
+
+    Cm: np.ndarray
+    Gm: np.ndarray
+
+    @classmethod
+    def of(cls, p: ChaserParams) -> CWTerms:
+        n0 = p.n0
+        Cm = p.mass * np.array([[0.0, -2 * n0, 0.0], [2 * n0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+        Gm = p.mass * np.diag([-3 * n0**2, 0.0, n0**2])
+        return cls(Cm, Gm)
+
+
+class NominalModel:
+    """The controller's model: H0(q) and C0(q, q') q' + g0(q) from MuJoCo on the nominal MJCF."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        cw: CWTerms | None,
+        damping: np.ndarray | None = None,
+        frictionloss: np.ndarray | None = None,
+        friction_velocity: float = 0.01,
+    ):
+        self.model = model
+        self.damping = damping  # (n,) kept joint damping: bias += D q'
+        self.frictionloss = frictionloss  # (n,) kept friction loss: bias += f tanh(q' / friction_velocity)
+        self._inv_fv = 1.0 / friction_velocity
+        self.data = mujoco.MjData(model)
+        self.n = model.nv
+        self.cw = cw
+        self._qpos = self.data.qpos
+        self._qvel = self.data.qvel
+        self._tmp = np.zeros(self.n)
+        self.constant_mass = bool(np.all(model.jnt_type == mujoco.mjtJoint.mjJNT_SLIDE))
+        self._H_const = None
+        if self.constant_mass:
+            self._H_const = np.zeros((self.n, self.n))
+            self._fill_mass(self._H_const)
+
+    def _fill_mass(self, H_out: np.ndarray) -> None:
+        m, d = self.model, self.data
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_crb(m, d)
+        mujoco.mj_fullM(m, d, H_out)
+
+    def mass_and_bias(self, q: np.ndarray, qd: np.ndarray, H_out: np.ndarray, bias_out: np.ndarray) -> None:
+        """Write H0(q) (n, n) and C0 q' + g0 (n,) at the state (q, q') into the given buffers."""
+        m, d = self.model, self.data
+        self._qpos[:] = q
+        self._qvel[:] = qd
+        if self.constant_mass:
+            H_out[:] = self._H_const
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+        else:
+            self._fill_mass(H_out)
+        mujoco.mj_comVel(m, d)
+        mujoco.mj_rne(m, d, 0, bias_out)
+        if self.cw is not None:
+            np.dot(self.cw.Cm, qd, out=self._tmp)
+            bias_out += self._tmp
+            np.dot(self.cw.Gm, q, out=self._tmp)
+            bias_out += self._tmp
+        if self.damping is not None:
+            np.multiply(self.damping, qd, out=self._tmp)
+            bias_out += self._tmp
+        if self.frictionloss is not None:
+            np.multiply(qd, self._inv_fv, out=self._tmp)
+            np.tanh(self._tmp, out=self._tmp)
+            self._tmp *= self.frictionloss
+            bias_out += self._tmp
+
+
+def _compile(spec: mujoco.MjSpec, source: str, what: str) -> mujoco.MjModel:
+    """spec.compile(), with MuJoCo's refusal (e.g. a body too light) as a one-line ConfigError."""
+    try:
+        return spec.compile()
+    except ValueError as exc:
+        raise ConfigError(source, what, f"MuJoCo cannot compile the model: {' '.join(str(exc).split())[:200]}") from None
+
+
+class Plant:
+    """The true MuJoCo plant of a scenario, with its nominal model beside it."""
+
+    def __init__(self, scenario: Scenario, with_payload: bool = True):
+        true_p, nom_p = scenario.param_objects()
+        kind = scenario.plant.kind
+        payload = scenario.plant.payload_mass if with_payload else None
+        self.payload_formula = payload
+        self.payload_unit_inertia = unit_inertia(PAYLOAD_RADIUS)  # kg m^2 per kg of payload
+        nominal_passive = {}
+        if kind == "mjcf":
+            from .mjcf import FRICTION_VELOCITY, build_specs
+
+            built = build_specs(scenario, with_payload)
+            spec, nom_spec = built.truth, built.nominal
+            self.payload_formula = payload = built.payload_mass
+            self.payload_unit_inertia = built.payload_unit_inertia
+            self.cw = self.cw_nominal = None
+            nominal_passive = {
+                "damping": built.nominal_damping,
+                "frictionloss": built.nominal_frictionloss,
+                "friction_velocity": FRICTION_VELOCITY,
+            }
+        elif kind == "two_link_arm":
+            initial_payload = None
+            if payload is not None:
+                initial_payload = float(Formula(payload)(np.zeros(1))[0])
+            spec, nom_spec = arm_spec(true_p, initial_payload), arm_spec(nom_p)
+            self.cw = self.cw_nominal = None
+        else:
+            spec, nom_spec = chaser_spec(true_p), chaser_spec(nom_p)
+            self.cw, self.cw_nominal = CWTerms.of(true_p), CWTerms.of(nom_p)
+        for s in (spec, nom_spec):
+            s.option.timestep = scenario.simulation.dt
+        if kind != "mjcf" or scenario.plant.actuator_limit is not None:  # mjcf: null = the model's limits
+            _limit_actuators(spec, scenario.plant.actuator_limit)
+        self.spec = spec
+        self.model = _compile(spec, scenario.source, "plant.truth")
+        self.data = mujoco.MjData(self.model)
+        self.nominal = NominalModel(_compile(nom_spec, scenario.source, "plant.nominal"), self.cw_nominal, **nominal_passive)
+        self.n = self.model.nv
+        if self.n != scenario.n:
+            raise ConfigError(scenario.source, "axes", f"the model has {self.n} DoF, got {scenario.n} axis names")
+        self.kind = kind
+        self.chaser_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "chaser") if kind == "cw_chaser" else -1
+        self.payload_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "payload") if payload is not None else -1
+        lo = self.model.actuator_ctrlrange[:, 0].copy()
+        hi = self.model.actuator_ctrlrange[:, 1].copy()
+        limited = self.model.actuator_ctrllimited.astype(bool)
+        self.u_low = np.where(limited, lo, -np.inf)
+        self.u_high = np.where(limited, hi, np.inf)
+
+    def reset(self, q0, qd0) -> None:
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = q0
+        self.data.qvel[:] = qd0
+        mujoco.mj_forward(self.model, self.data)
+
+    def true_mass_and_bias(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """H(q) and C q' + g of the true plant (including CW terms), for tests and analysis."""
+        d = mujoco.MjData(self.model)
+        d.qpos[:] = q
+        d.qvel[:] = qd
+        mujoco.mj_forward(self.model, d)
+        H = np.zeros((self.n, self.n))
+        mujoco.mj_fullM(self.model, d, H)
+        bias = d.qfrc_bias.copy()
+        if self.cw is not None:
+            bias += self.cw.Cm @ qd + self.cw.Gm @ q
+        return H, bias

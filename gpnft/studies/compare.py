@@ -1,0 +1,107 @@
+"""Run several controllers on one scenario and tabulate them side by side."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from ..config import Scenario
+from ..errors import GpnftError
+from ..files import write_json, write_text
+from ..plants.base import Plant
+from ..sim.bound import verdict
+from ..sim.metrics import METRIC_COLUMNS, markdown_table
+from ..sim.runner import RunResult, make_controller, run_controller
+
+if TYPE_CHECKING:
+    from ..recording import LiveTarget
+
+
+def default_controllers(sc: Scenario, has_model: bool) -> tuple[list[str], list[str]]:
+    """Controllers that apply to the scenario, and notes on those skipped."""
+    names, skipped = [], []
+    for name in ("gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid"):
+        if name == "gp-nfttsm" and not has_model and not sc.gp.online:  # online: a cold start needs none
+            skipped.append("gp-nfttsm skipped: it needs a trained model (--model MODEL.npz)")
+            continue
+        if name in ("eso-ntsm", "anftsm") and getattr(sc.controllers, name.replace("-", "_")) is None:
+            skipped.append(f"{name} skipped: controllers.{name.replace('-', '_')} is not in {sc.source}")
+            continue
+        names.append(name)
+    return names, skipped
+
+
+def table_csv(all_metrics: list[dict]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["controller", "axis", *METRIC_COLUMNS, "status"])
+    for m in all_metrics:
+        for axis, a in m["axes"].items():
+            w.writerow([m["controller"], axis, *("" if a[c] is None else f"{a[c]:.6g}" for c in METRIC_COLUMNS), m["status"]])
+    return buf.getvalue()
+
+
+def bound_note(all_metrics: list[dict]) -> str:
+    """A line on whether each law (25) run's Tp stayed below the fixed-time bound T_max."""
+    runs = [m for m in all_metrics if m.get("bound")]
+    if not runs:
+        return ""
+    b = runs[0]["bound"]
+    verdicts = ", ".join(f"{m['controller']} {verdict(m['bound']['within'])}" for m in runs)
+    return (
+        f"\nFixed-time bound of (25) (SPEC section 5, θ = {b['theta']:g}, ψ = {b['psi']:g}): T1 = {b['T1']:.4g} s, "
+        f"T2 = {b['T2']:.4g} s, T_max = {b['T_max']:.4g} s. Tp <= T_max on every axis: {verdicts}.\n"
+    )
+
+
+def compare(
+    sc: Scenario,
+    controllers: list[str],
+    out: Path,
+    model_path: str | Path | None = None,
+    record: bool = True,
+    progress_factory: Callable[[int, str], Callable[[int], None]] | None = None,
+    live: LiveTarget | None = None,
+) -> list[RunResult]:
+    """Run each controller, write <out>/<c>/metrics.json, table.md, table.csv and compare.rrd.
+
+    With ``live``, the runs are streamed to a Rerun viewer while they simulate and compare.rrd is
+    written from the same stream.
+    """
+    if not controllers:
+        raise GpnftError("no controller to compare")
+    built = [make_controller(name, sc, model_path) for name in controllers]  # fail before running any
+    plant = Plant(sc)
+    steps = int(round(sc.simulation.duration / sc.simulation.dt))
+    results = []
+    stream = live.open(out / "compare.rrd" if record else None, sc, plant.model, built) if live else None
+    with stream or contextlib.nullcontext():
+        _run_all(sc, built, plant, out, steps, progress_factory, stream, results)
+        metrics = [r.metrics for r in results]
+        md = f"# {sc.name}: {', '.join(controllers)}\n\n{markdown_table(metrics)}\n{bound_note(metrics)}"
+        write_text(out / "table.md", md)
+        write_text(out / "table.csv", table_csv(metrics))
+        gp_info = next((r.rollout.extras["gp"] for r in results if "gp" in r.rollout.extras), None)
+        if stream is not None:
+            stream.finish([r.rollout for r in results], md, gp_info)
+        elif record:
+            from ..recording import write_recording
+
+            write_recording(out / "compare.rrd", [r.rollout for r in results], plant.model, md, gp_info)
+    return results
+
+
+def _run_all(sc, built, plant, out, steps, progress_factory, stream, results) -> None:
+    for i, ctrl in enumerate(built):
+        bar = progress_factory(steps, f"{sc.name}/{ctrl.name}") if progress_factory else None
+        try:
+            res = run_controller(sc, ctrl, plant=plant, progress=bar, on_chunk=stream.on_chunk(i) if stream else None)
+        finally:
+            if bar is not None and hasattr(bar, "close"):
+                bar.close()
+        write_json(out / ctrl.name / "metrics.json", res.metrics)
+        results.append(res)
