@@ -29,7 +29,7 @@ from ..files import json_default, write_npz
 from .checks import check_hyperparameters, check_meta, short_repr
 from .dataset import Dataset
 from .features import FeatureWriter
-from .io import FORMAT, first_line, load_npz, scaling_and_kernel_arrays
+from .io import FORMAT, SCALING_AND_KERNEL_NDIM, first_line, load_npz, scaling_and_kernel_arrays
 from .kernels import bound_name, kernel_params, pivoted_cholesky_points, rbf, sklearn_kernel
 
 SKLEARN_JITTER = 1e-10  # GaussianProcessRegressor's default alpha, added to the training diagonal
@@ -411,18 +411,7 @@ def load_gp(path: str | Path) -> GPModel:
     a, meta = load_npz(
         path,
         what="model",
-        required={
-            "X": 2,
-            "Y": 2,
-            "x_mean": 1,
-            "x_std": 1,
-            "y_mean": 1,
-            "y_std": 1,
-            "constant": 1,
-            "length_scale": 2,
-            "noise": 1,
-            "log_marginal_likelihood": 1,
-        },
+        required={"X": 2, "Y": 2, **SCALING_AND_KERNEL_NDIM, "log_marginal_likelihood": 1},
     )
     if meta.get("format") != FORMAT:
         raise DataError(f"{path}: not a gpnft GP model (format {short_repr(meta.get('format'))}, expected {FORMAT!r})")

@@ -109,6 +109,10 @@ def first_line(exc: BaseException) -> str:
     return text[0][:100] if text else "no detail"
 
 
+SCALING_AND_KERNEL_NDIM = {"x_mean": 1, "x_std": 1, "y_mean": 1, "y_std": 1, "constant": 1, "length_scale": 2, "noise": 1}
+"""ndim of the arrays :func:`scaling_and_kernel_arrays` writes, as :func:`load_npz` requires them."""
+
+
 def scaling_and_kernel_arrays(model) -> dict[str, np.ndarray]:
     """The input/output standardisation and each output's kernel hyperparameters, as stored in
     every model file (exact and sparse): ``model`` has x/y mean and std and ``outputs`` with

@@ -33,6 +33,7 @@ from ..controllers.base import StepInput
 from ..errors import DataError
 from ..files import json_default, write_npz
 from .features import FeatureWriter
+from .io import SCALING_AND_KERNEL_NDIM
 from .kernels import pivoted_cholesky_points
 
 JITTER = 1e-10  # added to K_mm's diagonal (relative to c), as the exact model adds 1e-10
@@ -292,13 +293,7 @@ class SparseGP:
 
 SPARSE_FORMAT = "gpnft-gp-sparse/1"
 _SPARSE_NDIM = {
-    "x_mean": 1,
-    "x_std": 1,
-    "y_mean": 1,
-    "y_std": 1,
-    "constant": 1,
-    "length_scale": 2,
-    "noise": 1,
+    **SCALING_AND_KERNEL_NDIM,
     "inducing_count": 1,
     "Z": 3,
     "weights_mean": 2,
