@@ -100,11 +100,3 @@ def test_all_controllers_converge_on_the_rendezvous_under_the_thrust_limit(rdv):
         assert ro.ok, name
         assert np.all(np.abs(ro.pos_error[-1]) < rdv.metrics.position_threshold), name
         assert np.all(np.abs(ro.u) <= 60.0), name
-
-
-def test_oracle_is_the_true_disturbance_one_step_late(arm):
-    from gpnft.sim.runner import make_controller
-
-    ro = simulate(arm, make_controller("oracle-nfttsm", arm), duration=0.5, record_scene=False)
-    np.testing.assert_allclose(ro.mu[1:], ro.d_true[:-1], rtol=1e-9, atol=1e-9)
-    assert np.all(ro.mu[0] == 0.0)

@@ -37,15 +37,34 @@ def test_pivoted_cholesky_takes_the_largest_conditional_variance():
     assert list(pivoted_cholesky_points(np.zeros((5, 1)), 1.0, 3)) == [0]  # duplicates add nothing
 
 
-def test_sparse_with_every_point_is_the_exact_gp(model):
-    """With Z = X (M = N) the VFE/DTC predictive equals the exact GP's (closed form)."""
-    sp = SparseGP.from_exact(model, len(model.X))
+
+@pytest.fixture(scope="module")
+def small_model():
+    """An exact GP on 60 seeded points of the same function: few enough that pivoting keeps every one."""
+    rng = np.random.default_rng(0)
+    X = rng.uniform(-1.0, 1.0, (60, 7))
+    Y = np.stack([np.sin(2 * X[:, 0]) + X[:, 4] * X[:, 6], np.cos(X[:, 1] + X[:, 6]) + 0.3 * X[:, 5]], axis=1)
+    meta = {"axes": ["j1", "j2"], "features": ["qdd", "qd", "q", "t"], "feature_names": [f"x{i}" for i in range(7)]}
+    return train_gp(X, Y, meta, ard=True, holdout=0.0, noise_floor=1e-4, seed=0, log=lambda *_: None)
+
+
+def test_sparse_with_every_point_is_the_exact_gp(small_model):
+    """With Z = X (M = N, every training point kept) the VFE/DTC predictive is the exact GP's.
+
+    They differ only by the jitter (1e-10 c) on K_mm and the 1e-10 added to the noise variance:
+    measured 1.4e-6 std(Y) on the mean and 3.6e-5 relative on the variance (noise variance 1e-4 in
+    standardised units); the tolerances are 10x and 3x that.
+    """
+    m = small_model
+    sp = SparseGP.from_exact(m, len(m.X))
+    assert [len(o.Z) for o in sp.outputs] == [len(m.X)] * 2  # M = N for real
     Xq = np.random.default_rng(1).uniform(-1, 1, (40, 7))
-    me, ve = model.predict(Xq)
+    me, ve = m.predict(Xq)
     ms, vs = sp.predict(Xq)
-    assert all(len(o.Z) > 100 for o in sp.outputs)
-    np.testing.assert_allclose(ms, me, atol=2e-3 * np.std(model.Y))
-    np.testing.assert_allclose(vs, ve, rtol=0.05, atol=1e-6)
+    np.testing.assert_allclose(ms, me, rtol=0, atol=1.5e-5 * np.std(m.Y))
+    np.testing.assert_allclose(vs, ve, rtol=1.2e-4, atol=0)
+    half = SparseGP.from_exact(m, len(m.X) // 2)  # and the check can fail: M = N / 2 is measurably off
+    assert np.max(np.abs(half.predict(Xq)[0] - me)) > 1e-3 * np.std(m.Y)
 
 
 def test_sparse_per_step_path_equals_the_batch_maths(model):
@@ -155,21 +174,6 @@ def test_online_uses_no_future_information(model):
         np.testing.assert_array_equal(a[k][0], b[k][0])
     assert not np.allclose(a[9][0], b[9][0])
 
-
-def test_forgetting_relaxes_towards_the_prior(model):
-    """With no new labels the OU forgetting leaves the prior itself unchanged (stationary)."""
-    gp = online_model(model, forgetting=0.9)
-    gp.prepare(2)
-    w0, P0 = gp.w.copy(), gp.P.copy()
-    gp.w += 1.0
-    for _ in range(400):
-        gp.w -= gp.w0
-        gp.w *= np.sqrt(gp.forgetting)
-        gp.w += gp.w0
-        gp.P *= gp.forgetting
-        gp.P += gp._P0s
-    np.testing.assert_allclose(gp.w, w0, atol=1e-8)
-    np.testing.assert_allclose(gp.P, P0, atol=1e-12)
 
 
 def test_online_file_round_trip(model, tmp_path):

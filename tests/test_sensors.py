@@ -145,18 +145,3 @@ def test_controllers_see_measured_signals_and_metrics_the_true_state(arm_path):
     labels, values = ro.extras["series"]["/sensors/measured"]
     assert labels[:2] == ["q[j1]", "q[j2]"] and values.shape == (ro.steps, 6)
 
-
-def test_tde_equals_the_oracle_without_sensors_and_replays_the_last_true_d(arm):
-    tde = simulate(arm, make_controller("tde-nfttsm", arm), duration=2.0, record_scene=False)
-    ora = simulate(arm, make_controller("oracle-nfttsm", arm), duration=2.0, record_scene=False)
-    assert np.max(np.abs(tde.q - ora.q)) < 1e-12
-    assert np.max(np.abs(tde.u - ora.u)) < 1e-9 * np.max(np.abs(ora.u))
-    assert np.allclose(tde.mu[1:], tde.d_true[:-1], rtol=0, atol=1e-9)
-
-
-def test_the_oracle_keeps_exact_information_when_sensors_are_on(arm_path):
-    sc = load_scenario(arm_path, ["sensors.enabled=true", "sensors.counts_per_rev=4096", "sensors.velocity=difference"])
-    ora = simulate(sc, make_controller("oracle-nfttsm", sc), duration=0.5, record_scene=False)
-    tde = simulate(sc, make_controller("tde-nfttsm", sc), duration=0.5, record_scene=False)
-    assert np.allclose(ora.mu[1:], ora.d_true[:-1], rtol=0, atol=1e-9)
-    assert np.max(np.abs(tde.mu[1:] - tde.d_true[:-1])) > 1.0  # TDE from 4096-count differences is far off

@@ -1,0 +1,73 @@
+"""Baseline (42)'s law and adaptive gains against their closed forms (docs/theory.md#baseline-42).
+
+At a frozen state the adaptation rates are constant, so after k calls the explicit-Euler gains
+are b̂_i = k dt λ_i |s| |δ2|^(ξ2-1) (1, |q|, |q'|²)_i and the k-th control is the printed law with
+them. The parameters are not the paper's where the paper's would hide a mistake (ξ2 = 2 makes
+|δ2|^(ξ2-1) = |δ2|; equal λ would hide swapped rates; k1 = k2 = 1 would hide swapped gains).
+"""
+
+import numpy as np
+import pytest
+
+import gpnft
+from gpnft.controllers import StepInput
+
+DT = 1e-3
+OVERRIDES = {
+    "controllers.anftsm.xi1": 1.4,
+    "controllers.anftsm.xi2": 1.8,
+    "controllers.anftsm.k1": 0.7,
+    "controllers.anftsm.k2": 1.3,
+    "controllers.anftsm.lambda0": 0.3,
+    "controllers.anftsm.lambda1": 0.05,
+    "controllers.anftsm.lambda2": 0.02,
+    "controllers.anftsm.k": [250.0, 40.0],
+}
+
+
+def _state():
+    x = StepInput(2)
+    x.q[:], x.qr[:] = [0.4, -0.9], [0.1, -0.5]
+    x.qd[:], x.qrd[:] = [0.2, 0.7], [-0.3, 0.1]
+    x.qrdd[:] = [1.0, -2.0]
+    x.H0[:] = [[2.0, 0.3], [0.3, 0.5]]
+    x.bias0[:] = [5.0, 1.0]
+    return x
+
+
+def _sig(z, a):
+    return np.abs(z) ** a * np.sign(z)
+
+
+def _law(c, x, k_calls, layer=0.0):
+    """(42) with the gains after k_calls explicit-Euler steps at this frozen state."""
+    d1, d2 = x.q - x.qr, x.qd - x.qrd
+    s = d1 + c.k1 * _sig(d1, c.xi2) + c.k2 * _sig(d2, c.xi1)
+    rate = np.abs(s) * np.abs(d2) ** (c.xi2 - 1)
+    b0 = k_calls * DT * c.lambda0 * rate
+    b1 = k_calls * DT * c.lambda1 * rate * np.abs(x.q)
+    b2 = k_calls * DT * c.lambda2 * rate * x.qd**2
+    sw = np.clip(s / layer, -1, 1) if layer > 0 else np.sign(s)
+    v = (
+        x.qrdd
+        - (1 / (c.xi1 * c.k2)) * (1 + c.xi2 * c.k1 * np.abs(d1) ** (c.xi2 - 1)) * _sig(d2, 2 - c.xi1)
+        - (np.asarray(c.k) * s + (b0 + b1 * np.abs(x.q) + b2 * x.qd**2 + c.varsigma) * sw)
+    )
+    return x.H0 @ v + x.bias0, s
+
+
+@pytest.mark.parametrize("layer", [0.0, 0.05])
+def test_anftsm_law_and_adaptive_gains_follow_their_closed_forms(layer):
+    sc = gpnft.load_scenario("arm", {**OVERRIDES, "controllers.anftsm.boundary_layer": layer})
+    c = sc.controllers.anftsm
+    ctrl = gpnft.make_controller("anftsm", sc)
+    ctrl.reset(2, DT, np.full(2, -np.inf), np.full(2, np.inf))
+    x, u = _state(), np.zeros(2)
+    for k in range(301):
+        ctrl.compute(x, u)
+        if k in (0, 1, 50, 300):
+            ref, s = _law(c, x, k, layer)
+            np.testing.assert_allclose(ctrl.s, s, rtol=1e-13)
+            np.testing.assert_allclose(u, ref, rtol=1e-12)
+    # the adaptation moved u measurably between the first and the last call
+    assert np.max(np.abs(_law(c, x, 300, layer)[0] - _law(c, x, 0, layer)[0])) > 1e-3
