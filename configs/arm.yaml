@@ -1,5 +1,5 @@
 # Benchmark A of Li, Chen & Sun (2025), Section 5.2: two-link arm in a vertical plane.
-# Every number is SPEC.md section 6 unless a comment says it is our choice.
+# Every number is the paper's (docs/theory.md#arm) unless a comment says it is our choice.
 name: arm
 description: Two-link arm, vertical plane, true vs mis-parameterised nominal model, u_d(t) of (Sec. 5.2)
 axes: [j1, j2]
@@ -15,7 +15,7 @@ plant:
 simulation:
   dt: 0.001                 # s, control and MuJoCo step
   duration: 10.0            # s
-  q0: [1.0, 1.5]            # rad; not stated by the paper (see SPEC section 6)
+  q0: [1.0, 1.5]            # rad; not stated by the paper (see docs/theory.md#arm)
   qd0: [0.0, 0.0]           # rad/s
 
 # u_d(t) in N m and q_d(t) in rad; formulas of t (whitelist: + - * / **, sin cos exp tanh sign abs sqrt, pi)

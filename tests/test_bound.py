@@ -1,4 +1,4 @@
-"""The fixed-time bound of SPEC section 5 against a hand computation, and its report in metrics."""
+"""The fixed-time bound (26) of docs/theory.md#bound against a hand computation, and its report in metrics."""
 
 import pytest
 

@@ -182,7 +182,7 @@ def test_sweep_grid_matches_single_runs(tmp_path, arm_path):
 def test_sweep_bad_value_is_one_line(tmp_path, arm_path):
     res = runner.invoke(app, ["sweep", str(arm_path), "-g", "controllers.nfttsm.alpha=1,-2", "--out", str(tmp_path)])
     assert res.exit_code == 2
-    assert res.output.strip() == f"error: {arm_path}: field 'controllers.nfttsm.alpha': must be > 0 (SPEC section 2-3 conditions)"
+    assert res.output.strip() == f"error: {arm_path}: field 'controllers.nfttsm.alpha': must be > 0 (docs/theory.md#law-25)"
 
 
 def test_uniform_collect_and_isotropic_train(tmp_path, arm_path):

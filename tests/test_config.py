@@ -27,11 +27,11 @@ def _write(tmp_path, arm_path, edit):
         ),
         (
             lambda d: d["plant"].update(kind="robot"),
-            "field 'plant.kind': got 'robot', allowed: 'two_link_arm', 'cw_chaser'",
+            "field 'plant.kind': got 'robot', allowed: 'two_link_arm', 'cw_chaser', 'mjcf'",
         ),
         (
             lambda d: d["controllers"]["nfttsm"].update(p=0.9),
-            "field 'controllers.nfttsm.p': must satisfy 1/rho2 < p*r < 1",
+            "field 'controllers.nfttsm.p': must satisfy 1/rho2 < p*r < 1 (docs/theory.md#law-25)",
         ),
         (
             lambda d: d["controllers"]["nfttsm"].update(K_c=[1.0, 2.0, 3.0]),
@@ -39,11 +39,14 @@ def _write(tmp_path, arm_path, edit):
         ),
         (
             lambda d: d.update(disturbance=["__import__('os').system('echo hi')", "0"]),
-            "field 'disturbance[0]': function '?' is not allowed",
+            "field 'disturbance[0]': function '?' is not allowed (allowed: sin, cos, exp, tanh, sign, abs, sqrt)",
         ),
-        (lambda d: d.update(reference=["open('x')", "0"]), "field 'reference[0]': function 'open' is not allowed"),
+        (
+            lambda d: d.update(reference=["open('x')", "0"]),
+            "field 'reference[0]': function 'open' is not allowed (allowed: sin, cos, exp, tanh, sign, abs, sqrt)",
+        ),
         (lambda d: d["simulation"].pop("q0"), "field 'simulation.q0': missing (expected a list of numbers)"),
-        (lambda d: d["gp"].update(features=["q", "u"]), "field 'gp.features': got ['q', 'u'], allowed: qdd, qd, q, t"),
+        (lambda d: d["gp"].update(features=["q", "u"]), "field 'gp.features': got ['q', 'u'], allowed: qdd, qd, q, t, phase"),
         (lambda d: d["plant"]["truth"].update(m1=0), "field 'plant.truth.m1': must be in [0.001, 1e6], got 0.0"),
     ],
 )
@@ -52,14 +55,15 @@ def test_bad_fields_give_one_line_errors(tmp_path, arm_path, edit, message):
     with pytest.raises(ConfigError) as exc:
         load_scenario(p)
     text = str(exc.value)
-    assert text.startswith(f"{p}: ") and message in text and "\n" not in text
+    assert text == f"{p}: {message}"  # the whole message, one line
 
 
 def test_not_yaml_and_python_tags_are_refused(tmp_path):
     p = tmp_path / "x.yaml"
     p.write_text("!!python/object/apply:os.system ['echo pwned']\n")
-    with pytest.raises(ConfigError, match="not valid YAML"):
+    with pytest.raises(ConfigError) as exc:
         load_scenario(p)
+    assert str(exc.value) == f"{p}: field 'line 1': not valid YAML"
 
 
 def test_override(arm_path):
@@ -109,8 +113,9 @@ def test_circular_extends_is_refused(tmp_path):
     a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
     a.write_text("extends: b.yaml\nname: a\n")
     b.write_text("extends: a.yaml\nname: b\n")
-    with pytest.raises(ConfigError, match="field 'extends': circular: a.yaml extends this file again"):
+    with pytest.raises(ConfigError) as exc:
         load_scenario(a)
+    assert str(exc.value) == f"{b}: field 'extends': circular: a.yaml extends this file again"
 
 
 def test_robustness_scenarios_load(arm_path):
@@ -123,7 +128,8 @@ def test_robustness_scenarios_load(arm_path):
 
 
 def test_phase_needs_periods(arm_path):
-    with pytest.raises(ConfigError, match="field 'gp.phase_periods': the 'phase' input needs at least one period"):
+    with pytest.raises(ConfigError) as exc:
         load_scenario(arm_path, ["gp.features=[qdd, qd, q, phase]"])
+    assert str(exc.value) == f"{arm_path}: field 'gp.phase_periods': the 'phase' input needs at least one period (s)"
     sc = load_scenario(arm_path, ["gp.features=[qdd, qd, q, phase]", "gp.phase_periods=[6.283185307179586, 2.0]"])
     assert sc.gp.phase_periods == [6.283185307179586, 2.0]

@@ -98,7 +98,7 @@ def test_closed_loop_s_dynamics_with_exact_model(arm):
 
 
 def test_double_integrator_converges_within_fixed_time_bound(arm):
-    """Exact model, no disturbance: every error reaches 1e-3 well inside T_max (SPEC section 5)."""
+    """Exact model, no disturbance: every error reaches 1e-3 well inside T_max (docs/theory.md#bound)."""
     c = arm.controllers.nfttsm
     ctrl = _controller(c)
     dt, steps = 1e-4, 60000

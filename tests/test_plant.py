@@ -1,4 +1,4 @@
-"""The MJCF plants against their closed-form Euler-Lagrange models (SPEC sections 6-7)."""
+"""The MJCF plants against their closed-form Euler-Lagrange models (docs/theory.md#arm, #rendezvous)."""
 
 import mujoco
 import numpy as np
@@ -9,7 +9,7 @@ from gpnft.plants.base import Plant
 
 
 def lagrangian_arm(p: ArmParams, q, qd):
-    """H(q) and C(q, q') q' + g(q) of the two-link arm, SPEC section 6 (lc = l/2, I = m l^2/4)."""
+    """H(q) and C(q, q') q' + g(q) of the two-link arm, docs/theory.md#arm (lc = l/2, I = m l^2/4)."""
     m1, l1, m2, l2, g = p.m1, p.l1, p.m2, p.l2, p.gravity
     lc1, lc2 = l1 / 2, l2 / 2
     I1, I2 = m1 * l1**2 / 4, m2 * l2**2 / 4
@@ -83,7 +83,7 @@ def test_arm_free_fall_acceleration_is_lagrangian(arm):
 
 
 def test_chaser_cw_dynamics(rdv):
-    """H = m I, no MuJoCo bias; the applied CW force equals -(C e' + g) of SPEC section 7."""
+    """H = m I, no MuJoCo bias; the applied CW force equals -(C e' + g) of docs/theory.md#rendezvous."""
     from gpnft.controllers import PID
     from gpnft.sim.loop import simulate
 

@@ -38,11 +38,11 @@ def check_nfttsm(c: NFTTSMConfig, source: str) -> None:
         ("theta", lambda: 0 < c.theta < 1, "must be in (0, 1)"),
         ("psi", lambda: 0 < c.psi < 1, "must be in (0, 1)"),
     ]
-    check_rules(rules, "controllers.nfttsm", source, "SPEC section 2-3 conditions")
+    check_rules(rules, "controllers.nfttsm", source, "docs/theory.md#law-25")
 
 
 def check_baselines(cc: ControllersConfig, source: str) -> None:
-    """The exponent conditions of the baselines' terminal surfaces (SPEC section 6)."""
+    """The exponent conditions of the baselines' terminal surfaces (docs/theory.md#baseline-41, #baseline-42)."""
     if cc.eso_ntsm is not None:
         g = cc.eso_ntsm
         check_rules(

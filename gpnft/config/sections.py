@@ -134,7 +134,7 @@ class SimulationConfig:
 
 @dataclass(frozen=True)
 class NFTTSMConfig:
-    """Parameters of the control law (25) (SPEC sections 2-3)."""
+    """Parameters of the control law (25) (docs/theory.md#law-25)."""
 
     alpha: float
     beta: float
@@ -152,7 +152,7 @@ class NFTTSMConfig:
     k_var: float = field(default=0.0, metadata=_check(nonneg))
     K_max: Vec = field(default_factory=lambda: [1.0e9], metadata=_check(positive))
     D_bar: float = 0.0
-    theta: float = 0.5  # θ in (0, 1) of the fixed-time bound T_max (SPEC section 5; gpnft/sim/bound.py)
+    theta: float = 0.5  # θ in (0, 1) of the fixed-time bound T_max (docs/theory.md#bound; gpnft/sim/bound.py)
     psi: float = 0.5  # ψ in (0, 1) of the same bound
 
 

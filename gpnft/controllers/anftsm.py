@@ -1,4 +1,4 @@
-"""Baseline (42): adaptive non-singular fast terminal sliding mode (SPEC section 6).
+"""Baseline (42): adaptive non-singular fast terminal sliding mode (docs/theory.md#baseline-42).
 
     s = δ1 + k1 sig^ξ2(δ1) + k2 sig^ξ1(δ2)
     u = H0 q_d'' + C0 q' + g0 - H0 (1/(ξ1 k2)) (1 + ξ2 k1 |δ1|^(ξ2-1)) sig^(2-ξ1)(δ2)

@@ -1,4 +1,4 @@
-"""Baseline (41): NTSM surface with an extended state observer (SPEC section 6).
+"""Baseline (41): NTSM surface with an extended state observer (docs/theory.md#baseline-41).
 
     s = δ1 + (1/σ) sig^γ(δ2)
     u = -H0 [ z3 + (σ/γ) sig^(2-γ)(δ2) + (σ/γ) |δ2|^(1-γ) (K1 s + K2 tanh(s/ρ) + ξ sign(s)) - q_d'' ]

@@ -1,4 +1,4 @@
-"""Non-singular fixed-time terminal sliding mode control, law (25) (SPEC sections 2-3).
+"""Non-singular fixed-time terminal sliding mode control, law (25) (docs/theory.md#surface, #law-25).
 
 With ``compensator=None`` this is the paper's "u_wGPR" (mu = 0, K_GP = K_c); with a GP
 compensator it is GP-NFTTSM: mu from the GP mean, K_GP = clip(K_c + k_var var, K_max).

@@ -1,4 +1,4 @@
-"""The fixed-time bound of law (25), Theorems 1-2 (SPEC section 5).
+"""The fixed-time bound of law (25), Theorems 1-2 and (26) (docs/theory.md#bound).
 
 With τ1 = 2^((1+ρ1ρ4)/(2ρ4)) ρ5, τ2 = 2^((1+ρ3ρ4)/(2ρ4)) ρ6 and θ, ψ in (0, 1):
 

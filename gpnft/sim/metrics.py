@@ -1,4 +1,4 @@
-"""Tracking metrics (SPEC section 8), control effort, chattering and GP prediction quality."""
+"""Tracking metrics (docs/theory.md#metrics), control effort, chattering and GP prediction quality."""
 
 from __future__ import annotations
 

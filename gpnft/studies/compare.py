@@ -53,7 +53,7 @@ def bound_note(all_metrics: list[dict]) -> str:
     b = runs[0]["bound"]
     verdicts = ", ".join(f"{m['controller']} {verdict(m['bound']['within'])}" for m in runs)
     return (
-        f"\nFixed-time bound of (25) (SPEC section 5, θ = {b['theta']:g}, ψ = {b['psi']:g}): T1 = {b['T1']:.4g} s, "
+        f"\nFixed-time bound of (25) (docs/theory.md#bound, θ = {b['theta']:g}, ψ = {b['psi']:g}): T1 = {b['T1']:.4g} s, "
         f"T2 = {b['T2']:.4g} s, T_max = {b['T_max']:.4g} s. Tp <= T_max on every axis: {verdicts}.\n"
     )
 

@@ -1,4 +1,4 @@
-"""The paper's reported numbers (SPEC sections 6-7), for side-by-side reports. Values per axis."""
+"""The paper's reported numbers (Tables 1-2; docs/theory.md#arm, #rendezvous), for side-by-side reports. Values per axis."""
 
 from __future__ import annotations
 

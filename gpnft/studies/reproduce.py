@@ -337,7 +337,7 @@ def _report(
 
 DEVIATIONS = """## Deviations from the paper and why
 
-- **Resolved typos** (SPEC section 6): H11 uses l_c2 where the print has l2, C21 = h q1' (not sin q1); the
+- **Resolved typos** (docs/theory.md#arm): H11 uses l_c2 where the print has l2, C21 = h q1' (not sin q1); the
   MJCF defines the physics, and a test checks MuJoCo's H and C q' + g against the consistent Lagrangian.
 - **Thrust limit** (rendezvous): ±60 N per axis through the actuators' ctrlrange. The paper's gains ask
   for ~400 m/s at 80 m and unbounded thrust, yet its ~60 s convergence only fits tens of newtons; u_d(t)
