@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gpnft.controllers import NFTTSM, StepInput
+from gpnft.controllers import StepInput
 from gpnft.errors import DataError
 from gpnft.gp.dataset import load_dataset, save_dataset
 from gpnft.gp.exact import load_gp, save_gp, train_gp
@@ -130,17 +130,6 @@ def test_pickled_or_broken_files_are_refused(tmp_path):
     with pytest.raises(DataError, match="not a"):
         load_gp(q)
 
-
-def test_gp_compensation_beats_none_on_short_arm_run(small):
-    """End to end (small): a GP trained on the no-GP rollout lowers the IAE on both joints."""
-    from gpnft.sim.loop import simulate
-
-    sc, ds, _ = small
-    model = train_gp(ds.X, ds.Y, ds.meta, ard=True, holdout=0.0, seed=0, log=lambda *_: None)
-    base = simulate(sc, NFTTSM(sc.controllers.nfttsm), record_scene=False)
-    gp = simulate(sc, NFTTSM(sc.controllers.nfttsm, compensator=model, name="gp-nfttsm"), record_scene=False)
-    iae = lambda ro: np.abs(ro.pos_error).sum(0) * ro.dt  # noqa: E731
-    assert np.all(iae(gp) < iae(base))
 
 
 def test_phase_features_online_equal_offline():

@@ -93,7 +93,7 @@ def test_gp_band_is_recorded(tmp_path, arm):
             assert rows[f"/gp/{part}/{ax}/gp-nfttsm"] == ro.steps
     assert "/docs/gp" in static
     assert len(views) == 7 * sc.n + 1 + 4  # the GP tab joins the six per-axis tabs
-    assert np.all(ro.mu[:, 0] + 2 * np.sqrt(ro.var[:, 0]) >= ro.mu[:, 0])
+    # the band's coverage of the true d is checked in test_gp_end_to_end.py
 
 
 def test_record_hz_subsamples_the_time_series(tmp_path, arm):

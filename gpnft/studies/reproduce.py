@@ -195,9 +195,10 @@ def reproduce(
     stages = Stages(log)
     t_start = time.perf_counter()
     results: dict[str, dict[str, dict]] = {}
+    scenarios: dict[str, Scenario] = {}
     models: dict[str, Path] = {}
     for scen in ("rendezvous", "arm"):
-        sc = load(scen)
+        sc = scenarios[scen] = load(scen)
         models[scen] = _pipeline(sc, out, stages, log, progress_factory)
         names = [*default_controllers(sc, True)[0], "oracle-nfttsm"]
         res = stages.run(
@@ -237,7 +238,7 @@ def reproduce(
             robust[scen][OWN_GP] = r.metrics
     arm7_metrics = run_arm7(out, stages, log, progress_factory, load) if arm7 else None
     total = time.perf_counter() - t_start
-    report = _report(results, ablations, robust, stages, total, quick, arm7_metrics)
+    report = _report(results, ablations, robust, stages, total, quick, arm7_metrics, scenarios)
     path = out / "report.md"
     write_text(path, report)
     log(f"wrote {path} ({total:.0f} s in all)")
@@ -245,7 +246,14 @@ def reproduce(
 
 
 def _report(
-    results, ablations, robust, stages: Stages, total: float, quick: bool = False, arm7_metrics: dict | None = None
+    results,
+    ablations,
+    robust,
+    stages: Stages,
+    total: float,
+    quick: bool = False,
+    arm7_metrics: dict | None = None,
+    scenarios: dict[str, Scenario] | None = None,
 ) -> str:
     rdv, arm = results["rendezvous"], results["arm"]
     v = versions()
@@ -331,35 +339,87 @@ def _report(
         ]
     L += ["## Stage times", "", "| stage | s |", "|---|---|"]
     L += [f"| {label} | {dt:.1f} |" for label, dt in stages.times]
-    L += ["", DEVIATIONS]
+    if scenarios:
+        L += ["", deviations(results, scenarios)]
     return "\n".join(L) + "\n"
 
 
-DEVIATIONS = """## Deviations from the paper and why
+def _tp_text(m: dict, axes: list[str]) -> str:
+    return " / ".join("never" if m["axes"][a]["Tp"] is None else _fmt(m["axes"][a]["Tp"], 3) for a in axes)
 
-- **Resolved typos** (docs/theory.md#arm): H11 uses l_c2 where the print has l2, C21 = h q1' (not sin q1); the
-  MJCF defines the physics, and a test checks MuJoCo's H and C q' + g against the consistent Lagrangian.
-- **Thrust limit** (rendezvous): ±60 N per axis through the actuators' ctrlrange. The paper's gains ask
-  for ~400 m/s at 80 m and unbounded thrust, yet its ~60 s convergence only fits tens of newtons; u_d(t)
-  alone reaches ~21 N. Every controller therefore spends its approach saturated, which is why the IAE
-  differences between controllers on the rendezvous are small, and why α, β, ρ5, ρ6, K_c were retuned
-  (α = 0.3, β = 0.01, ρ5 = ρ6 = 0.2, K_c = 1) so that the sliding surface is flyable at 0.2 m/s².
-  The nominal model (not stated) is m0 = 270 kg, n0 = 6.5e-5 rad/s.
-- **K_c** is not stated: K_c = 5 on the arm, with K_GP = K_c + 5·var clipped at 20 (var in (rad/s²)²).
-- **GP inputs and data**: the default inputs are [q'', q', q, t]; the paper's [q'', q', q] cannot tell two
-  moments with the same state and different u_d(t) apart (ablation above). The data come from two rollout
-  rounds: the scenario under NFTTSM without GP, then under GP-NFTTSM with a GP fitted to round 1 (Remark 4:
-  data near the operating trajectory). q'' at control time is the one measured on the previous step.
-- **Observer bandwidth** of (41) is not printed: 60 rad/s on the arm (a sweep from 5 to 60 rad/s changes
-  its IAE by < 5 %: its performance comes from σ = 50 and K1 = K2 = 150, not the observer). ξ is not
-  defined in the paper and is off. With the paper's printed gains and no torque limit (the paper states
-  none), (41) converges in ~0.16 s at the cost of a ~2000 N m initial torque on joint 1; it then has the
-  lowest IAE. The paper reports 0.92 s for it, so its (41) must have differed (gains, limits or observer).
-- **Unstated initial state**: q(0) = [1.0, 1.5] rad, q'(0) = 0; with perfect compensation (the
-  `oracle-nfttsm` rows: NFTTSM fed the true d one step late, the best any GP could do) it converges in
-  about 0.80 / 0.75 s, close to the paper's 0.78 / 0.75 s, so this is very likely the paper's start.
-- **oracle-nfttsm** is ours, not the paper's: a diagnostic bound. On the rendezvous its IAE equals
-  GP-NFTTSM's, i.e. the IAE there is set by the thrust limit, not by the quality of the compensation.
-- **Thresholds**: Tp and Tv are the last times |δ1| > 1e-3 rad and |δ2| > 1e-2 rad/s (arm), 0.5 m and
-  0.05 m/s (rendezvous); the paper does not state its thresholds, so Tp/Tv are comparable only roughly.
-"""
+
+def deviations(results: dict[str, dict[str, dict]], scenarios: dict[str, Scenario]) -> str:
+    """The report's "Deviations" section; every number comes from this run's metrics or from the scenarios' configs."""
+    import numpy as np
+
+    rdv_sc, arm_sc = scenarios["rendezvous"], scenarios["arm"]
+    rdv, arm = results["rendezvous"], results["arm"]
+    t = np.arange(rdv_sc.steps + 1) * rdv_sc.simulation.dt
+    ud_peak = max(float(np.max(np.abs(np.broadcast_to(f(t), t.shape)))) for f in rdv_sc.disturbance_formulas())
+    limit = rdv_sc.plant.actuator_limit
+    mass = rdv_sc.plant.truth.get("mass")
+    c, ca = rdv_sc.controllers.nfttsm, arm_sc.controllers.nfttsm
+    nom = rdv_sc.plant.nominal
+    arm_axes, rdv_axes = list(arm_sc.axes), list(rdv_sc.axes)
+    lines = [
+        "## Deviations from the paper and why",
+        "",
+        "- **Resolved typos** (docs/theory.md#arm): H11 uses l_c2 where the print has l2, C21 = h q1' (not sin q1); the",
+        "  MJCF defines the physics, and a test checks MuJoCo's H and C q' + g against the consistent Lagrangian.",
+    ]
+    if limit:
+        accel = f" ({_fmt(max(limit) / mass, 2)} m/s² on {_fmt(mass)} kg)" if mass else ""
+        lines += [
+            f"- **Thrust limit** (rendezvous): ±{_fmt(max(limit))} N per axis{accel} through the actuators' ctrlrange. The",
+            "  paper's gains ask for ~400 m/s at 80 m and unbounded thrust (docs/theory.md#rendezvous); u_d(t) alone",
+            f"  reaches {_fmt(ud_peak, 3)} N on this run's horizon. α, β, ρ5, ρ6, K_c were retuned so that the sliding",
+            f"  surface is flyable under the limit: α = {c.alpha:g}, β = {c.beta:g}, ρ5 = {c.rho5:g}, ρ6 = {c.rho6:g},"
+            f" K_c = {', '.join(f'{k:g}' for k in c.K_c)}.",
+        ]
+    if nom:
+        lines.append("- **Rendezvous nominal model** (not stated): " + ", ".join(f"{k} = {v:g}" for k, v in nom.items()) + ".")
+    lines.append(
+        f"- **K_c** is not stated: K_c = {', '.join(f'{k:g}' for k in ca.K_c)} on the arm, with K_GP = K_c + {ca.k_var:g}·var"
+        f" clipped at {', '.join(f'{k:g}' for k in ca.K_max)} (var in the units of d squared)."
+    )
+    lines += [
+        f"- **GP inputs and data**: the arm's inputs are [{', '.join(arm_sc.gp.features)}] (the paper's are [qdd, qd, q],",
+        f"  ablation above); Algorithm 1 uses {arm_sc.collect.rounds} rollout round(s) of {arm_sc.collect.samples} samples",
+        "  (docs/theory.md#algorithm-1). q'' at control time is the one measured on the previous step.",
+    ]
+    eso = arm.get("eso-ntsm")
+    if eso:
+        e = arm_sc.controllers.eso_ntsm
+        best = {ax: min(arm, key=lambda n, ax=ax: arm[n]["axes"][ax]["IAE"]) for ax in arm_axes}
+        lowest = all(b == "eso-ntsm" for b in best.values())
+        lines += [
+            f"- **Observer bandwidth** of (41) is not printed: {e.observer_bandwidth:g} rad/s on the arm; ξ is not defined in",
+            f"  the paper (here {e.xi:g}). With the paper's printed gains, (41) reaches Tp {_tp_text(eso, arm_axes)} s with",
+            f"  a peak torque of {' / '.join(_fmt(eso['axes'][a]['max_abs_u']) for a in arm_axes)} N m"
+            + ("; it has the lowest IAE on every joint." if lowest else "."),
+            f"  The paper reports Tp {' / '.join(f'{v:g}' for v in TABLE2['eso-ntsm']['Tp'])} s for it.",
+        ]
+    orc = arm.get("oracle-nfttsm")
+    if orc:
+        q0 = ", ".join(f"{v:g}" for v in arm_sc.simulation.q0)
+        lines += [
+            f"- **Unstated initial state**: q(0) = [{q0}] rad; with perfect compensation (the `oracle-nfttsm` rows: NFTTSM",
+            f"  fed the true d one step late) Tp is {_tp_text(orc, arm_axes)} s, against the paper's GP-NFTTSM"
+            f" {' / '.join(f'{v:g}' for v in TABLE2['gp-nfttsm']['Tp'])} s.",
+        ]
+    if "oracle-nfttsm" in rdv and "gp-nfttsm" in rdv:
+        ratios = [rdv["gp-nfttsm"]["axes"][a]["IAE"] / rdv["oracle-nfttsm"]["axes"][a]["IAE"] for a in rdv_axes]
+        lines.append(
+            f"- **oracle-nfttsm** is ours, not the paper's: a diagnostic bound. On the rendezvous GP-NFTTSM's IAE is"
+            f" {' / '.join(f'{r:.4f}' for r in ratios)} x the oracle's."
+        )
+    th = {name: res[next(iter(res))]["thresholds"] for name, res in results.items()}
+    lines.append(
+        "- **Thresholds** (not stated in the paper, so Tp/Tv compare only roughly): "
+        + "; ".join(
+            f"{name}: |δ1| > {', '.join(f'{v:g}' for v in x['position'])}, |δ2| > {', '.join(f'{v:g}' for v in x['velocity'])}"
+            for name, x in th.items()
+        )
+        + "."
+    )
+    return "\n".join(lines) + "\n"
