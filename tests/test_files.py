@@ -24,7 +24,7 @@ def test_write_json_numpy_and_non_finite_as_null(tmp_path):
 
 
 def test_open_viewer_without_rerun(monkeypatch, capsys, tmp_path):
-    import gpnft.cli as cli
+    import gpnft.cli.core as cli
 
     monkeypatch.setattr(cli.shutil, "which", lambda name: None)
     cli.open_viewer(tmp_path / "run.rrd")
