@@ -61,7 +61,7 @@ class Estimator(Protocol):
         """Extra per-step series for the recording (name -> (labels, array (steps, m)))."""
 
 
-class _Base:
+class NoEstimate:
     name = "none"
 
     def prepare(self, n, dt, u_low, u_high) -> None:
@@ -81,7 +81,7 @@ class _Base:
         return {}
 
 
-class GPEstimate(_Base):
+class GPEstimate(NoEstimate):
     """A GP model (exact, sparse or online) as an estimator: its mean and variance of d."""
 
     name = "gp"
@@ -107,24 +107,7 @@ class GPEstimate(_Base):
         return self.model.series(steps) if hasattr(self.model, "series") else {}
 
 
-class DelayEstimate(_Base):
-    """TDE (measured signals) or the oracle (true state): d̂_k = q''_k-1 - H0(q_k-1)^-1 u_k-1."""
-
-    def __init__(self, tde):
-        self.tde = tde
-        self.name = "oracle" if tde.truth else "tde"
-
-    def prepare(self, n, dt, u_low, u_high) -> None:
-        self.tde.prepare(n)
-
-    def predict_step(self, x, mean_out, var_out) -> None:
-        self.tde.predict_step(x, mean_out, var_out)
-
-    def after_step(self, x, u, a) -> None:
-        self.tde.after_step(x, u)
-
-
-class ESOEstimate(_Base):
+class ESOEstimate(NoEstimate):
     """The extended state observer's z3, optionally on the residual of a GP fed forward (``gp``)."""
 
     def __init__(self, bandwidth: float, gp: GPEstimate | None = None):

@@ -1,0 +1,269 @@
+"""Every controller declared once: control laws, estimators of d, and the named pairs (presets).
+
+A controller is a control law combined with an estimate of the lumped disturbance d
+(gpnft/controllers/estimators.py). This module declares
+
+- the **laws**: name, equation, config section (``controllers.<section>``), factory, the gain knobs
+  ``gpnft front`` scales, and the estimators the law can use;
+- the **estimators**: name, factory, whether they need a GP model, the sections they read;
+- the **controllers**: a name for a (law, estimator) pair with a one-line description; a
+  scenario may add its own pairs under ``controllers.combinations`` (``{name: {law, estimator}}``).
+
+``run``, ``compare``, ``front``, ``sweep``, ``montecarlo``, the CLI help and the docs table all read
+these tables. A controller that is not a law × estimator pair registers a factory of its own
+(:func:`register` with ``factory=``; docs/adding-a-controller.md).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..errors import GpnftError
+
+
+def _cls(module: str, name: str) -> Callable:
+    """The class ``name`` of ``gpnft.controllers.<module>``, imported when first called."""
+    return lambda *a, **kw: getattr(importlib.import_module(f"gpnft.controllers.{module}"), name)(*a, **kw)
+
+
+@dataclass(frozen=True)
+class Law:
+    """A control law: ``factory(section_config, estimator_or_None, name)`` -> Controller."""
+
+    name: str
+    equation: str
+    section: str
+    factory: Callable[[Any, Any, str], Any]
+    knobs: dict[str, tuple[str, ...]]  # knob -> fields of the section, scaled together (the first is the default)
+    estimators: tuple[str, ...]
+    description: str
+
+
+@dataclass(frozen=True)
+class EstimatorKind:
+    """An estimator of d: ``factory(scenario, model, controller_name)`` -> Estimator or None (no estimate)."""
+
+    name: str
+    factory: Callable[[Any, Any, str], Any]
+    needs_gp: bool
+    sections: tuple[str, ...]
+    description: str
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """A controller name: a (law, estimator) pair, or a controller with a ``factory(scenario, model)`` of its own."""
+
+    name: str
+    description: str
+    law: str | None = None
+    estimator: str = "none"
+    factory: Callable[[Any, Any], Any] | None = None
+    sections: tuple[str, ...] = ()  # own factory: the config sections it reads
+    knobs: dict[str, tuple[str, ...]] = field(default_factory=dict)  # own factory: knob -> "section.field" paths
+    needs_gp: bool = False  # own factory: whether it needs a GP model
+    compare_default: bool = False  # run by ``gpnft compare`` without --controllers
+
+
+LAWS: dict[str, Law] = {}
+ESTIMATORS: dict[str, EstimatorKind] = {}
+CONTROLLERS: dict[str, ControllerSpec] = {}
+
+
+def register_law(law: Law) -> Law:
+    LAWS[law.name] = law
+    return law
+
+
+def register_estimator(kind: EstimatorKind) -> EstimatorKind:
+    ESTIMATORS[kind.name] = kind
+    return kind
+
+
+def register(spec: ControllerSpec) -> ControllerSpec:
+    """Add a controller name (an existing name is replaced: a test may register and remove its own)."""
+    if spec.factory is None:
+        _check_pair(spec.law, spec.estimator, f"controller '{spec.name}'")
+    CONTROLLERS[spec.name] = spec
+    return spec
+
+
+def unregister(name: str) -> None:
+    CONTROLLERS.pop(name, None)
+
+
+def _check_pair(law: str | None, estimator: str, what: str) -> None:
+    if law not in LAWS:
+        raise GpnftError(f"{what}: unknown law {law!r} (allowed: {', '.join(LAWS)})")
+    if estimator not in LAWS[law].estimators:
+        raise GpnftError(f"{what}: law {law!r} takes the estimators {', '.join(LAWS[law].estimators)}, not {estimator!r}")
+
+
+# ----------------------------------------------------------------------------- lookups
+
+
+def names(scenario=None) -> list[str]:
+    """Every controller name: the registered ones, then the scenario's ``controllers.combinations``."""
+    extra = list((getattr(scenario.controllers, "combinations", None) or {}) if scenario is not None else {})
+    return [*CONTROLLERS, *(n for n in extra if n not in CONTROLLERS)]
+
+
+def lookup(name: str, scenario=None) -> ControllerSpec:
+    """The declaration of ``name`` (one-line :class:`GpnftError` listing the names when unknown)."""
+    if name in CONTROLLERS:
+        return CONTROLLERS[name]
+    combos = (getattr(scenario.controllers, "combinations", None) or {}) if scenario is not None else {}
+    if name in combos:
+        c = combos[name]
+        where = f"{scenario.source}: controllers.combinations.{name}"
+        _check_pair(c.law, c.estimator, where)
+        return ControllerSpec(name, c.description or f"law {c.law} with estimator {c.estimator}", c.law, c.estimator)
+    raise GpnftError(f"unknown controller '{name}' (allowed: {', '.join(names(scenario))})")
+
+
+def sections(spec: ControllerSpec) -> tuple[str, ...]:
+    """The ``controllers.<section>`` entries the controller reads."""
+    if spec.factory is not None:
+        return spec.sections
+    return (LAWS[spec.law].section, *(s for s in ESTIMATORS[spec.estimator].sections if s != LAWS[spec.law].section))
+
+
+def needs_gp(spec: ControllerSpec) -> bool:
+    """Whether the controller needs a GP model (offline file, or the online GP)."""
+    return spec.needs_gp if spec.factory is not None else ESTIMATORS[spec.estimator].needs_gp
+
+
+def needs_model(name: str, scenario=None) -> bool:
+    return needs_gp(lookup(name, scenario))
+
+
+def knobs(spec: ControllerSpec) -> dict[str, tuple[str, ...]]:
+    """knob -> the "section.field" paths ``gpnft front`` scales together (the first knob is the default)."""
+    if spec.factory is not None:
+        return spec.knobs
+    law = LAWS[spec.law]
+    return {k: tuple(f"{law.section}.{f}" for f in fields) for k, fields in law.knobs.items()}
+
+
+def missing_section(spec: ControllerSpec, scenario) -> str | None:
+    """The first section the controller reads that the scenario does not configure, or None."""
+    for s in sections(spec):
+        if getattr(scenario.controllers, s, None) is None:
+            return s
+    return None
+
+
+def build(name: str, scenario, model: str | Path | Any | None = None):
+    """The controller ``name`` with the scenario's parameters; ``model`` a GP model file or object."""
+    spec = lookup(name, scenario)
+    s = missing_section(spec, scenario)
+    if s is not None:
+        raise GpnftError(f"{scenario.source}: controllers.{s} is not configured (controller '{name}' needs it)")
+    if spec.factory is not None:
+        return spec.factory(scenario, model)
+    est = ESTIMATORS[spec.estimator].factory(scenario, model, name)
+    law = LAWS[spec.law]
+    return law.factory(getattr(scenario.controllers, law.section), est, name)
+
+
+def markdown_table() -> str:
+    """The docs table: every controller, its law, estimator, front knobs and description."""
+    lines = ["| controller | law | estimator | knobs of `gpnft front` | needs a GP | what |", "|---|---|---|---|---|---|"]
+    for spec in CONTROLLERS.values():
+        law = f"{spec.law} {LAWS[spec.law].equation}".strip() if spec.law else "own"
+        k = ", ".join(f"`{n}`" for n in knobs(spec)) or "-"
+        lines.append(f"| `{spec.name}` | {law} | {spec.estimator} | {k} | {'yes' if needs_gp(spec) else 'no'} | {spec.description} |")
+    return "\n".join(lines)
+
+
+def help_text() -> str:
+    return ", ".join(CONTROLLERS) + " (or a controllers.combinations entry of the config)"
+
+
+# ----------------------------------------------------------------------------- the estimators
+
+
+def _gp(scenario, model, name):
+    from ..gp.compensator import make_compensator
+    from .estimators import GPEstimate
+
+    return GPEstimate(make_compensator(scenario, model, name))
+
+
+def _eso(scenario, model, name):
+    from .estimators import ESOEstimate
+
+    return ESOEstimate(scenario.controllers.eso_ntsm.observer_bandwidth)
+
+
+def _gp_eso(scenario, model, name):
+    from .estimators import ESOEstimate
+
+    return ESOEstimate(scenario.controllers.eso_ntsm.observer_bandwidth, gp=_gp(scenario, model, name))
+
+
+def _tde(truth: bool):
+    def make(scenario, model, name):
+        from .oracle import TimeDelayEstimate
+
+        return TimeDelayEstimate(truth=truth)
+
+    return make
+
+
+for _k in (
+    EstimatorKind("none", lambda sc, m, n: None, False, (), "no estimate: d̂ = 0"),
+    EstimatorKind("gp", _gp, True, (), "the GP's mean and variance of d (gp section: exact, sparse or online)"),
+    EstimatorKind("tde", _tde(False), False, (), "time-delay estimate d̂_k = d_k-1 from the measured signals"),
+    EstimatorKind("oracle", _tde(True), False, (), "d_k-1 from the true state: the exact-information bound"),
+    EstimatorKind("eso", _eso, False, ("eso_ntsm",), "third-order ESO, bandwidth controllers.eso_ntsm.observer_bandwidth"),
+    EstimatorKind("gp+eso", _gp_eso, True, ("eso_ntsm",), "GP mean plus an ESO on the GP's residual d - μ_GP"),
+):
+    register_estimator(_k)
+
+ALL_ESTIMATORS = tuple(ESTIMATORS)
+
+
+# ----------------------------------------------------------------------------- the laws
+
+
+def _ntsm41(cfg, est, name):
+    from .eso_ntsm import ESONTSM
+    from .estimators import NoEstimate
+
+    return ESONTSM(cfg, est if est is not None else NoEstimate(), name)
+
+
+for _law in (
+    Law("nfttsm", "(25)", "nfttsm", _cls("nfttsm", "NFTTSM"), {"alpha+beta": ("alpha", "beta")}, ALL_ESTIMATORS,
+        "non-singular fixed-time terminal sliding mode, K_GP = clip(K_c + k_var var, K_max)"),
+    Law("ntsm41", "(41)", "eso_ntsm", _ntsm41, {"K": ("K1", "K2"), "sigma": ("sigma",)}, ALL_ESTIMATORS,
+        "NTSM surface, the compensation d̂ inside the equivalent control"),
+    Law("anftsm", "(42)", "anftsm", lambda cfg, est, name: _cls("anftsm", "ANFTSM")(cfg), {"k": ("k",)}, ("none",),
+        "adaptive non-singular fast terminal sliding mode"),
+    Law("pid", "", "pid", lambda cfg, est, name: _cls("pid", "PID")(cfg), {"gain": ("kp", "ki", "kd")}, ("none",),
+        "PID on the tracking error, conditional integration"),
+):  # fmt: skip
+    register_law(_law)
+
+
+# ----------------------------------------------------------------------------- the presets
+
+for _name, _law_name, _est, _desc, _default in (
+    ("gp-nfttsm", "nfttsm", "gp", "law (25) with the GP's mean and variance (the paper's GP-NFTTSM)", True),
+    ("nfttsm", "nfttsm", "none", "law (25) without compensation (the paper's u_wGPR)", True),
+    ("eso-ntsm", "ntsm41", "eso", "baseline (41): NTSM with its extended state observer", True),
+    ("anftsm", "anftsm", "none", "baseline (42): adaptive NFTSM", True),
+    ("pid", "pid", "none", "PID", True),
+    ("oracle-nfttsm", "nfttsm", "oracle", "law (25) with d_k-1 of the true state (exact-information bound)", False),
+    ("tde-nfttsm", "nfttsm", "tde", "law (25) with the time-delay estimate from measured signals", False),
+    ("gp-eso-ntsm", "ntsm41", "gp+eso", "law (41) with the GP's mean and an ESO on its residual", False),
+    ("gp-eso-nfttsm", "nfttsm", "gp+eso", "law (25) with the GP's mean and an ESO on its residual", False),
+    ("gp-ntsm", "ntsm41", "gp", "law (41) with the GP's mean in place of its ESO", False),
+    ("eso-nfttsm", "nfttsm", "eso", "law (25) with the ESO of (41) in place of the GP", False),
+):
+    register(ControllerSpec(_name, _desc, _law_name, _est, compare_default=_default))
