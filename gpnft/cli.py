@@ -10,8 +10,10 @@ from pathlib import Path
 import typer
 import typer.core
 
+from .controllers.registry import help_text as _controllers_help
 from .errors import GpnftError, Interrupted, one_line
 
+_MODEL_HELP = "GP model (.npz) for the controllers with a GP estimator (gp-nfttsm, gp-eso-ntsm, ...)"
 INTERRUPTED = "interrupted (Ctrl-C): outputs that had completed are kept, nothing partial was written"
 
 
@@ -199,11 +201,9 @@ def open_viewer(path: Path) -> None:
 @app.command()
 def run(
     config: Path = typer.Argument(..., help=CONFIG_HELP),
-    controller: str = typer.Option(
-        "nfttsm", "--controller", "-c", help="gp-nfttsm, nfttsm, eso-ntsm, anftsm, pid, oracle-nfttsm, tde-nfttsm"
-    ),
+    controller: str = typer.Option("nfttsm", "--controller", "-c", help=_controllers_help()),
     out: Path = typer.Option(Path("runs/latest"), "--out", "-o", help="Output folder"),
-    model: Path | None = typer.Option(None, "--model", "-m", help="GP model (.npz) for gp-nfttsm"),
+    model: Path | None = typer.Option(None, "--model", "-m", help=_MODEL_HELP),
     duration: float | None = typer.Option(None, help="Override simulation.duration (s)"),
     dt: float | None = typer.Option(None, help="Override simulation.dt (s)"),
     set_: list[str] = typer.Option([], "--set", help="Override any field: section.field=value (YAML value)"),
@@ -343,7 +343,7 @@ def compare(
     config: Path = typer.Argument(..., help=CONFIG_HELP),
     out: Path = typer.Option(..., "--out", "-o", help="Output folder"),
     controllers: str | None = typer.Option(None, "--controllers", help="Comma-separated names (default: all that apply)"),
-    model: Path | None = typer.Option(None, "--model", "-m", help="GP model for gp-nfttsm"),
+    model: Path | None = typer.Option(None, "--model", "-m", help=_MODEL_HELP),
     duration: float | None = typer.Option(None, help="Override simulation.duration (s)"),
     set_: list[str] = typer.Option([], "--set", help="Override any field: section.field=value"),
     record: bool = typer.Option(True, "--record/--no-record", help="Write compare.rrd"),
@@ -414,7 +414,7 @@ def sweep(
     grid: list[str] = typer.Option(..., "--grid", "-g", help="field.path=v1,v2,... (repeat for a Cartesian grid)"),
     out: Path = typer.Option(..., "--out", "-o", help="Output folder (sweep.csv)"),
     controller: str = typer.Option("nfttsm", "--controller", "-c"),
-    model: Path | None = typer.Option(None, "--model", "-m", help="GP model for gp-nfttsm"),
+    model: Path | None = typer.Option(None, "--model", "-m", help=_MODEL_HELP),
     set_: list[str] = typer.Option([], "--set", help="Fixed overrides for every run"),
     jobs: int = typer.Option(2, "--jobs", "-j", help="Local worker processes (1: in this process)"),
     scheduler: str | None = typer.Option(None, "--scheduler", help="Address of a running Dask scheduler, e.g. tcp://host:8786"),
@@ -488,7 +488,7 @@ def front(
     controllers: str = typer.Option("nfttsm,tde-nfttsm,eso-ntsm,anftsm,pid", "--controllers", help="Comma-separated names"),
     scales: str = typer.Option("0.25,0.5,1,2,4", "--scales", help="Multipliers of each controller's knob"),
     knob: list[str] = typer.Option([], "--knob", help="controller=knob, e.g. eso-ntsm=sigma (gpnft/studies/front.py)"),
-    model: Path | None = typer.Option(None, "--model", "-m", help="GP model for gp-nfttsm"),
+    model: Path | None = typer.Option(None, "--model", "-m", help=_MODEL_HELP),
     set_: list[str] = typer.Option([], "--set", help="Fixed overrides for every run"),
     jobs: int = typer.Option(2, "--jobs", "-j", help="Parallel processes"),
     quiet: bool = typer.Option(False, "--quiet", "-q"),
@@ -509,7 +509,7 @@ def front(
         names = [c.strip() for c in controllers.split(",") if c.strip()]
         for name in names:  # fail before any run: unknown names, a missing model or section
             make_controller(name, sc, model)
-        tasks, points = front_tasks(config, sc, names, parse_scales(scales), parse_knobs(knob), model, list(set_))
+        tasks, points = front_tasks(config, sc, names, parse_scales(scales), parse_knobs(knob, sc), model, list(set_))
         for t in tasks:
             _load(config, t[3])  # every scaled value validates before a worker starts
         t0 = time.perf_counter()

@@ -45,9 +45,9 @@ def test_eso_ntsm_surface_dynamics_with_exact_estimate(arm):
     x.H0[:] = np.eye(2)
     for _ in range(10):
         x.q[:], x.qd[:] = rng.uniform(-1, 1, 2), rng.uniform(0.1, 1, 2)
-        ctrl.eso.start(x.q, x.qd)
+        ctrl.estimator.eso.start(x.q, x.qd)
         dist = rng.normal(size=2)
-        ctrl.eso.z3[:] = dist
+        ctrl.estimator.eso.z3[:] = dist
         u = np.zeros(2)
         ctrl.compute(x, u)
         s = ctrl.s.copy()

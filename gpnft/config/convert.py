@@ -24,7 +24,7 @@ def _type_name(tp: Any) -> str:
         return "true or false"
     if tp is str:
         return "a string"
-    if tp is dict:
+    if tp is dict or origin is dict:
         return "a mapping"
     if origin is Literal:
         return "one of " + ", ".join(repr(a) for a in typing.get_args(tp))
@@ -92,6 +92,11 @@ def _convert(tp: Any, value: Any, source: str, path: str) -> Any:
         if not isinstance(value, dict):
             raise ConfigError(source, path, f"expected a mapping, got {show(value)}")
         return value
+    if origin is dict:
+        if not isinstance(value, dict):
+            raise ConfigError(source, path, f"expected a mapping, got {show(value)}")
+        item = args[1]
+        return {str(k): _convert(item, v, source, f"{path}.{k}") for k, v in value.items()}
     raise TypeError(f"unsupported config type {tp}")
 
 

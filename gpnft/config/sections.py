@@ -32,6 +32,7 @@ from .formula import Formula
 
 Vec = list[float]
 
+
 @dataclass(frozen=True)
 class ArmParams:
     """Two-link arm: masses (kg) and lengths (m); COM at l/2, I = m l^2 / 4."""
@@ -195,11 +196,21 @@ class ANFTSMConfig:
 
 
 @dataclass(frozen=True)
+class CombinationConfig:
+    """A controller named by the config: a control law and an estimator of d (docs/controllers.md)."""
+
+    law: str
+    estimator: str
+    description: str = ""
+
+
+@dataclass(frozen=True)
 class ControllersConfig:
     nfttsm: NFTTSMConfig
     pid: PIDConfig
     eso_ntsm: ESONTSMConfig | None = None
     anftsm: ANFTSMConfig | None = None
+    combinations: dict[str, CombinationConfig] | None = None  # name -> {law, estimator} (gpnft/controllers/registry.py)
 
 
 GP_FEATURES = ("qdd", "qd", "q", "t", "phase")

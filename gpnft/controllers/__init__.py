@@ -1,11 +1,12 @@
-"""Controllers behind one interface; `gpnft.sim.runner.make_controller` builds them by name."""
+"""Controllers behind one interface: laws × estimators of d, declared in ``registry.py``."""
 
 from __future__ import annotations
 
 from .base import Controller, StepInput
 from .nfttsm import NFTTSM
 from .pid import PID
+from .registry import CONTROLLERS
 
 __all__ = ["Controller", "StepInput", "NFTTSM", "PID", "CONTROLLER_NAMES"]
 
-CONTROLLER_NAMES = ("gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid", "oracle-nfttsm", "tde-nfttsm")
+CONTROLLER_NAMES = tuple(CONTROLLERS)

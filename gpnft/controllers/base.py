@@ -52,6 +52,7 @@ class Controller(ABC):
     name: str = "controller"
     has_surface: bool = True
     has_estimate: bool = False
+    estimator = None  # the Estimator of d it uses (gpnft/controllers/estimators.py), if any
 
     def reset(self, n: int, dt: float, u_low: np.ndarray, u_high: np.ndarray) -> None:
         self.n = n

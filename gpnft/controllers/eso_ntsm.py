@@ -5,7 +5,9 @@
 
 which makes s' = -(K1 s + K2 tanh(s/ρ) + ξ sign(s)) + (γ/σ)|δ2|^(γ-1) (d - z3). The printed
 law's ξ is not defined in the paper; here it is an optional extra switching gain (0 = off).
-|δ2| is floored at ``eps`` inside |δ2|^(1-γ), as for (25).
+|δ2| is floored at ``eps`` inside |δ2|^(1-γ), as for (25). z3 is the printed law's estimate of d;
+any estimator of gpnft/controllers/estimators.py may stand in its place (d̂ = ``mu``). The law has no
+K_GP term: an estimator's variance is recorded, not used (docs/controllers.md).
 """
 
 from __future__ import annotations
@@ -16,31 +18,33 @@ import numpy as np
 
 from ..config import ESONTSMConfig
 from .base import Controller, StepInput
-from .eso import ESO
+from .estimators import ESOEstimate, Estimator
 
 
 class ESONTSM(Controller):
     name = "eso-ntsm"
-    has_estimate = True
 
-    def __init__(self, cfg: ESONTSMConfig):
+    def __init__(self, cfg: ESONTSMConfig, estimator: Estimator | None = None, name: str | None = None):
+        """``estimator`` of d (default: the printed law's ESO at ``cfg.observer_bandwidth``)."""
         self.cfg = cfg
+        self.estimator = estimator if estimator is not None else ESOEstimate(cfg.observer_bandwidth)
+        self.has_estimate = self.estimator.name != "none"
+        if name:
+            self.name = name
 
     def reset(self, n, dt, u_low, u_high):
         super().reset(n, dt, u_low, u_high)
         self.K1 = np.asarray(self.cfg.K1, float)
         self.K2 = np.asarray(self.cfg.K2, float)
-        self.eso = ESO(n, self.cfg.observer_bandwidth, dt)
-        self._b = {k: np.zeros(n) for k in "d1 d2 a2 sg v tmp bu".split()}
-        self._sat = np.zeros(n, dtype=bool)
-        self._sat2 = np.zeros(n, dtype=bool)
+        self.estimator.prepare(n, dt, self.u_low, self.u_high)
+        self._b = {k: np.zeros(n) for k in "d1 d2 a2 sg v tmp a".split()}
+        self.mu[:] = 0.0
         self.var[:] = 0.0
 
     def compute(self, x: StepInput, u: np.ndarray) -> None:
         c, b = self.cfg, self._b
-        d1, d2, a2, sg, v, tmp, bu = (b[k] for k in ("d1", "d2", "a2", "sg", "v", "tmp", "bu"))
-        if not self.eso.started:
-            self.eso.start(x.q, x.qd)
+        d1, d2, a2, sg, v, tmp, a = (b[k] for k in ("d1", "d2", "a2", "sg", "v", "tmp", "a"))
+        self.estimator.predict_step(x, self.mu, self.var)
         np.subtract(x.q, x.qr, out=d1)
         np.subtract(x.qd, x.qrd, out=d2)
         np.abs(d2, out=a2)
@@ -68,21 +72,14 @@ class ESONTSM(Controller):
         tmp *= sg
         v += tmp
         v *= c.sigma / c.gamma
-        v += self.eso.z3
+        v += self.mu
         v -= x.qrdd
         np.dot(x.H0, v, out=u)
         np.negative(u, out=u)
-        np.copyto(self.mu, self.eso.z3)
         np.clip(u, self.u_low, self.u_high, out=u)
-        # the observer's input term b = H0^-1 u_applied (= -v unless the actuators saturated)
-        np.less_equal(u, self.u_low, out=self._sat)
-        np.greater_equal(u, self.u_high, out=self._sat2)
-        self._sat |= self._sat2
-        if self._sat.any():
-            bu[:] = np.linalg.solve(x.H0, u)
-        else:
-            np.negative(v, out=bu)
-        self.eso.update(x.q, bu)
+        np.negative(v, out=a)  # u = H0 a before the clip
+        self.estimator.after_step(x, u, a)
 
     def params(self) -> dict:
-        return {"law": "ESO-NTSM (41)", **asdict(self.cfg)}
+        law = "ESO-NTSM (41)" if self.estimator.name == "eso" else "NTSM (41)"
+        return {"law": law, "estimator": self.estimator.name, **asdict(self.cfg)}

@@ -107,6 +107,13 @@ class GPEstimate(NoEstimate):
         return self.model.series(steps) if hasattr(self.model, "series") else {}
 
 
+def as_estimator(obj) -> Estimator | None:
+    """An Estimator as it is; a GP model (exact, sparse, online) wrapped in :class:`GPEstimate`; None."""
+    if obj is None or isinstance(obj, NoEstimate):
+        return obj
+    return GPEstimate(obj)
+
+
 class ESOEstimate(NoEstimate):
     """The extended state observer's z3, optionally on the residual of a GP fed forward (``gp``)."""
 

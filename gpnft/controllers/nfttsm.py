@@ -1,28 +1,21 @@
 """Non-singular fixed-time terminal sliding mode control, law (25) (SPEC sections 2-3).
 
-With ``compensator=None`` this is the paper's "u_wGPR" (mu = 0, K_GP = K_c); with a GP
-compensator it is GP-NFTTSM: mu from the GP mean, K_GP = clip(K_c + k_var var, K_max).
+With ``compensator=None`` this is the paper's "u_wGPR" (mu = 0, K_GP = K_c); with an estimator of d
+(gpnft/controllers/estimators.py) it is law (25) with mu = d̂ and K_GP = clip(K_c + k_var var, K_max):
+GP-NFTTSM with the GP's mean and variance, TDE, the ESO, the ESO on the GP's residual.
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict
-from typing import Protocol
 
 import numpy as np
 
 from ..config import NFTTSMConfig
 from .base import Controller, StepInput
+from .estimators import Estimator, as_estimator
 
 TINY = np.finfo(float).tiny
-
-
-class Compensator(Protocol):
-    """Something that estimates the lumped disturbance d (n,) and its variance (n,)."""
-
-    def prepare(self, n: int) -> None: ...
-
-    def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None: ...
 
 
 def surface_terms(c: NFTTSMConfig, d1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -45,9 +38,10 @@ def surface(c: NFTTSMConfig, d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
 class NFTTSM(Controller):
     name = "nfttsm"
 
-    def __init__(self, cfg: NFTTSMConfig, compensator: Compensator | None = None, name: str | None = None):
+    def __init__(self, cfg: NFTTSMConfig, compensator: Estimator | object | None = None, name: str | None = None):
+        """``compensator``: an Estimator, or a GP model (wrapped), or None (no compensation)."""
         self.cfg = cfg
-        self.compensator = compensator
+        self.compensator = self.estimator = as_estimator(compensator)
         self.has_estimate = compensator is not None
         if name:
             self.name = name
@@ -62,10 +56,8 @@ class NFTTSM(Controller):
         self._b = {k: np.zeros(n) for k in names}
         self.mu[:] = 0.0
         self.var[:] = 0.0
-        self._after_step = None
         if self.compensator is not None:
-            self.compensator.prepare(n)
-            self._after_step = getattr(self.compensator, "after_step", None)
+            self.compensator.prepare(n, dt, self.u_low, self.u_high)
 
     def compute(self, x: StepInput, u: np.ndarray) -> None:
         c, b = self.cfg, self._b
@@ -131,8 +123,9 @@ class NFTTSM(Controller):
         v -= w
         np.dot(x.H0, v, out=u)
         np.clip(u, self.u_low, self.u_high, out=u)
-        if self._after_step is not None:
-            self._after_step(x, u)
+        if self.compensator is not None:
+            self.compensator.after_step(x, u, v)  # u = H0 v: v is the commanded nominal acceleration
 
     def params(self) -> dict:
-        return {"law": "NFTTSM (25)", **asdict(self.cfg), "compensated": self.compensator is not None}
+        est = self.compensator.name if self.compensator is not None else "none"
+        return {"law": "NFTTSM (25)", **asdict(self.cfg), "estimator": est, "compensated": self.compensator is not None}

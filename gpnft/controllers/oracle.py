@@ -13,9 +13,10 @@ import mujoco
 import numpy as np
 
 from .base import StepInput
+from .estimators import NoEstimate
 
 
-class TimeDelayEstimate:
+class TimeDelayEstimate(NoEstimate):
     """d̂_k = q''_{k-1} - H0(q_{k-1})^-1 u_{k-1} from measured signals; 0 at the first step.
 
     H0 is symmetric positive definite: H0^-1 u is solved through MuJoCo's in-place Cholesky
@@ -25,8 +26,9 @@ class TimeDelayEstimate:
 
     def __init__(self, truth: bool = False):
         self.truth = truth
+        self.name = "oracle" if truth else "tde"
 
-    def prepare(self, n: int) -> None:
+    def prepare(self, n: int, dt: float = 0.0, u_low=None, u_high=None) -> None:
         self._L = np.zeros((n, n))
         self._Hinv_u = np.zeros(n)
         self._first = True
@@ -42,7 +44,7 @@ class TimeDelayEstimate:
             np.subtract(self._signals(x).qdd_last, self._Hinv_u, out=mean_out)
         var_out[:] = 0.0
 
-    def after_step(self, x: StepInput, u: np.ndarray) -> None:
+    def after_step(self, x: StepInput, u: np.ndarray, a: np.ndarray | None = None) -> None:
         self._L[:] = self._signals(x).H0
         mujoco.mju_cholFactor(self._L, 0.0)
         mujoco.mju_cholSolve(self._Hinv_u, self._L, u)

@@ -45,7 +45,11 @@ class Law:
 
 @dataclass(frozen=True)
 class EstimatorKind:
-    """An estimator of d: ``factory(scenario, model, controller_name)`` -> Estimator or None (no estimate)."""
+    """An estimator of d: ``factory(scenario, gp)`` -> Estimator or None (no estimate).
+
+    ``gp`` is the GP model built for the controller when ``needs_gp`` (else None): the GP layer sits
+    above this one, so :func:`build` receives the function that makes it (``make_gp``).
+    """
 
     name: str
     factory: Callable[[Any, Any, str], Any]
@@ -62,7 +66,7 @@ class ControllerSpec:
     description: str
     law: str | None = None
     estimator: str = "none"
-    factory: Callable[[Any, Any], Any] | None = None
+    factory: Callable[[Any, Any], Any] | None = None  # (scenario, gp or None) -> Controller
     sections: tuple[str, ...] = ()  # own factory: the config sections it reads
     knobs: dict[str, tuple[str, ...]] = field(default_factory=dict)  # own factory: knob -> "section.field" paths
     needs_gp: bool = False  # own factory: whether it needs a GP model
@@ -117,6 +121,10 @@ def lookup(name: str, scenario=None) -> ControllerSpec:
     if name in CONTROLLERS:
         return CONTROLLERS[name]
     combos = (getattr(scenario.controllers, "combinations", None) or {}) if scenario is not None else {}
+    clash = next((c for c in combos if c in CONTROLLERS), None)
+    if clash is not None:
+        where = f"{scenario.source}: controllers.combinations.{clash}"
+        raise GpnftError(f"{where}: '{clash}' is a built-in controller; choose another name")
     if name in combos:
         c = combos[name]
         where = f"{scenario.source}: controllers.combinations.{name}"
@@ -157,15 +165,25 @@ def missing_section(spec: ControllerSpec, scenario) -> str | None:
     return None
 
 
-def build(name: str, scenario, model: str | Path | Any | None = None):
-    """The controller ``name`` with the scenario's parameters; ``model`` a GP model file or object."""
+def build(name: str, scenario, model: str | Path | Any | None = None, make_gp: Callable | None = None):
+    """The controller ``name`` with the scenario's parameters.
+
+    ``model``: a GP model file or object, for the controllers that need a GP; ``make_gp(scenario,
+    model, name)`` turns it into the per-step GP (``gpnft.gp.compensator.make_compensator``, which
+    ``gpnft.sim.runner.make_controller`` passes).
+    """
     spec = lookup(name, scenario)
     s = missing_section(spec, scenario)
     if s is not None:
         raise GpnftError(f"{scenario.source}: controllers.{s} is not configured (controller '{name}' needs it)")
+    gp = None
+    if needs_gp(spec):
+        if make_gp is None:
+            raise GpnftError(f"controller '{name}' needs a GP: build it with gpnft.sim.runner.make_controller")
+        gp = make_gp(scenario, model, name)
     if spec.factory is not None:
-        return spec.factory(scenario, model)
-    est = ESTIMATORS[spec.estimator].factory(scenario, model, name)
+        return spec.factory(scenario, gp)
+    est = ESTIMATORS[spec.estimator].factory(scenario, gp)
     law = LAWS[spec.law]
     return law.factory(getattr(scenario.controllers, law.section), est, name)
 
@@ -176,7 +194,8 @@ def markdown_table() -> str:
     for spec in CONTROLLERS.values():
         law = f"{spec.law} {LAWS[spec.law].equation}".strip() if spec.law else "own"
         k = ", ".join(f"`{n}`" for n in knobs(spec)) or "-"
-        lines.append(f"| `{spec.name}` | {law} | {spec.estimator} | {k} | {'yes' if needs_gp(spec) else 'no'} | {spec.description} |")
+        gp = "yes" if needs_gp(spec) else "no"
+        lines.append(f"| `{spec.name}` | {law} | {spec.estimator} | {k} | {gp} | {spec.description} |")
     return "\n".join(lines)
 
 
@@ -187,27 +206,20 @@ def help_text() -> str:
 # ----------------------------------------------------------------------------- the estimators
 
 
-def _gp(scenario, model, name):
-    from ..gp.compensator import make_compensator
+def _gp(scenario, gp):
     from .estimators import GPEstimate
 
-    return GPEstimate(make_compensator(scenario, model, name))
+    return GPEstimate(gp)
 
 
-def _eso(scenario, model, name):
-    from .estimators import ESOEstimate
+def _eso(scenario, gp):
+    from .estimators import ESOEstimate, GPEstimate
 
-    return ESOEstimate(scenario.controllers.eso_ntsm.observer_bandwidth)
-
-
-def _gp_eso(scenario, model, name):
-    from .estimators import ESOEstimate
-
-    return ESOEstimate(scenario.controllers.eso_ntsm.observer_bandwidth, gp=_gp(scenario, model, name))
+    return ESOEstimate(scenario.controllers.eso_ntsm.observer_bandwidth, gp=GPEstimate(gp) if gp is not None else None)
 
 
 def _tde(truth: bool):
-    def make(scenario, model, name):
+    def make(scenario, gp):
         from .oracle import TimeDelayEstimate
 
         return TimeDelayEstimate(truth=truth)
@@ -216,12 +228,12 @@ def _tde(truth: bool):
 
 
 for _k in (
-    EstimatorKind("none", lambda sc, m, n: None, False, (), "no estimate: d̂ = 0"),
+    EstimatorKind("none", lambda sc, gp: None, False, (), "no estimate: d̂ = 0"),
     EstimatorKind("gp", _gp, True, (), "the GP's mean and variance of d (gp section: exact, sparse or online)"),
     EstimatorKind("tde", _tde(False), False, (), "time-delay estimate d̂_k = d_k-1 from the measured signals"),
     EstimatorKind("oracle", _tde(True), False, (), "d_k-1 from the true state: the exact-information bound"),
     EstimatorKind("eso", _eso, False, ("eso_ntsm",), "third-order ESO, bandwidth controllers.eso_ntsm.observer_bandwidth"),
-    EstimatorKind("gp+eso", _gp_eso, True, ("eso_ntsm",), "GP mean plus an ESO on the GP's residual d - μ_GP"),
+    EstimatorKind("gp+eso", _eso, True, ("eso_ntsm",), "GP mean plus an ESO on the GP's residual d - μ_GP"),
 ):
     register_estimator(_k)
 

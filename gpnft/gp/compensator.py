@@ -24,7 +24,7 @@ def load_model(path: str | Path):
     return loaders[fmt](path)
 
 
-def make_compensator(scenario: Scenario, model_path):
+def make_compensator(scenario: Scenario, model_path, controller: str = "gp-nfttsm"):
     """``gp.method`` exact | sparse (``gp.size`` = M) and ``gp.online``; see docs/gp-speed.md.
 
     ``model_path``: a model file, a loaded model (GPModel, SparseGP, OnlineGP) or None.
@@ -50,7 +50,7 @@ def make_compensator(scenario: Scenario, model_path):
             return model
         model.check_compatible(scenario, str(model_path))
     elif not g.online:
-        raise GpnftError("controller 'gp-nfttsm' needs a trained model: pass --model MODEL.npz (or set gp.online: true)")
+        raise GpnftError(f"controller '{controller}' needs a trained model: pass --model MODEL.npz (or set gp.online: true)")
     if g.online:
         prior = SparseGP.from_exact(model, g.size) if isinstance(model, GPModel) else model
         comp = OnlineGP(

@@ -23,15 +23,20 @@ if TYPE_CHECKING:
 
 def default_controllers(sc: Scenario, has_model: bool) -> tuple[list[str], list[str]]:
     """Controllers that apply to the scenario, and notes on those skipped."""
+    from ..controllers import registry
+
     names, skipped = [], []
-    for name in ("gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid"):
-        if name == "gp-nfttsm" and not has_model and not sc.gp.online:  # online: a cold start needs none
-            skipped.append("gp-nfttsm skipped: it needs a trained model (--model MODEL.npz)")
+    for spec in registry.CONTROLLERS.values():
+        if not spec.compare_default:
             continue
-        if name in ("eso-ntsm", "anftsm") and getattr(sc.controllers, name.replace("-", "_")) is None:
-            skipped.append(f"{name} skipped: controllers.{name.replace('-', '_')} is not in {sc.source}")
+        if registry.needs_gp(spec) and not has_model and not sc.gp.online:  # online: a cold start needs none
+            skipped.append(f"{spec.name} skipped: it needs a trained model (--model MODEL.npz)")
             continue
-        names.append(name)
+        missing = registry.missing_section(spec, sc)
+        if missing is not None:
+            skipped.append(f"{spec.name} skipped: controllers.{missing} is not in {sc.source}")
+            continue
+        names.append(spec.name)
     return names, skipped
 
 

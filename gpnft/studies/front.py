@@ -1,10 +1,10 @@
 """Effort-matched fronts: each controller's tracking error against its control effort.
 
 One documented knob per controller is multiplied by each scale s (every listed field by the
-same s, from the scenario's own value):
+same s, from the scenario's own value). The knobs are the law's (gpnft/controllers/registry.py):
 
-- law (25) family (nfttsm, gp-nfttsm, tde-nfttsm, oracle-nfttsm): ``alpha`` and ``beta`` (α = β ratio kept);
-- eso-ntsm (41): ``K`` = K1 and K2 (default) or ``sigma`` (σ of its surface);
+- law (25) (nfttsm, gp-nfttsm, tde-nfttsm, gp-eso-nfttsm, ...): ``alpha+beta`` (α = β ratio kept);
+- law (41) (eso-ntsm, gp-ntsm, gp-eso-ntsm, ...): ``K`` = K1 and K2 (default) or ``sigma`` (σ of its surface);
 - anftsm (42): ``k``;
 - pid: ``gain`` = kp, ki and kd together.
 
@@ -26,20 +26,20 @@ from ..config import Scenario
 from ..errors import GpnftError
 from ..sim.bound import verdict
 
-LAW25 = ("nfttsm", "gp-nfttsm", "tde-nfttsm", "oracle-nfttsm")
-KNOBS: dict[str, dict[str, tuple[str, ...]]] = {
-    **{c: {"alpha+beta": ("nfttsm.alpha", "nfttsm.beta")} for c in LAW25},
-    "eso-ntsm": {"K": ("eso_ntsm.K1", "eso_ntsm.K2"), "sigma": ("eso_ntsm.sigma",)},
-    "anftsm": {"k": ("anftsm.k",)},
-    "pid": {"gain": ("pid.kp", "pid.ki", "pid.kd")},
-}
+
+def controller_knobs(sc: Scenario | None, controller: str) -> dict[str, tuple[str, ...]]:
+    """knob -> "section.field" paths of a controller (its law's, from the registry)."""
+    from ..controllers import registry
+
+    knobs = registry.knobs(registry.lookup(controller, sc))
+    if not knobs:
+        raise GpnftError(f"front: controller '{controller}' declares no gain knob")
+    return knobs
 
 
 def knob_overrides(sc: Scenario, controller: str, knob: str | None, scale: float) -> list[str]:
     """``controllers.<field>=<value * scale>`` for each field of the controller's knob."""
-    if controller not in KNOBS:
-        raise GpnftError(f"front: no gain knob for controller '{controller}' (allowed: {', '.join(KNOBS)})")
-    knobs = KNOBS[controller]
+    knobs = controller_knobs(sc, controller)
     name = knob or next(iter(knobs))
     if name not in knobs:
         raise GpnftError(f"front: controller '{controller}' has no knob '{name}' (allowed: {', '.join(knobs)})")
@@ -55,15 +55,18 @@ def knob_overrides(sc: Scenario, controller: str, knob: str | None, scale: float
     return out
 
 
-def parse_knobs(specs: list[str]) -> dict[str, str]:
+def parse_knobs(specs: list[str], sc: Scenario | None = None) -> dict[str, str]:
     """``eso-ntsm=sigma`` -> {"eso-ntsm": "sigma"}."""
+    from ..controllers import registry
+
     out = {}
     for spec in specs:
         if "=" not in spec:
             raise GpnftError(f"--knob: expected controller=knob, got {spec!r}")
         c, k = (p.strip() for p in spec.split("=", 1))
-        if c not in KNOBS or k not in KNOBS[c]:
-            allowed = "; ".join(f"{c}={'|'.join(k)}" for c, k in KNOBS.items())
+        known = {n: registry.knobs(registry.lookup(n, sc)) for n in registry.names(sc)}
+        if c not in known or k not in known[c]:
+            allowed = "; ".join(f"{n}={'|'.join(v)}" for n, v in known.items() if v)
             raise GpnftError(f"--knob: unknown {spec!r} (allowed: {allowed})")
         out[c] = k
     return out
@@ -83,15 +86,21 @@ def front_tasks(
     config: Path, sc: Scenario, controllers: list[str], scales: list[float], knobs: dict[str, str], model, base: list[str]
 ) -> tuple[list[tuple], list[dict]]:
     """The (config, controller, model, overrides) tasks of the grid and a description of each."""
+    from ..controllers import registry
+
     tasks, points = [], []
     for c in controllers:
-        knob = knobs.get(c) or next(iter(KNOBS.get(c, {"": ()})))
+        knob = knobs.get(c) or next(iter(controller_knobs(sc, c)))
+        gp = registry.needs_model(c, sc)
         for s in scales:
             ov = knob_overrides(sc, c, knob, s)
-            mdl = str(model) if (c == "gp-nfttsm" and model) else None
+            mdl = str(model) if (gp and model) else None
             tasks.append((str(config), c, mdl, [*base, *ov]))
             points.append({"controller": c, "knob": knob, "scale": s, "overrides": ov})
     return tasks, points
+
+
+PER_AXIS = ("IAE", "max_abs_u", "effort_u2", "e_ss", "Tp", "chattering")
 
 
 def summarise(points: list[dict], results: list[dict]) -> list[dict]:
@@ -108,7 +117,8 @@ def summarise(points: list[dict], results: list[dict]) -> list[dict]:
                 u2=sum(a["effort_u2"] for a in ax),
                 e_T=m["e_ss_norm"],
                 e_T_max_axis=max(a["e_ss"] for a in ax),
-                per_axis={k: {c: a[c] for c in ("IAE", "max_abs_u", "effort_u2", "e_ss", "Tp")} for k, a in m["axes"].items()},
+                chatter=max(a["chattering"] for a in ax),
+                per_axis={k: {c: a[c] for c in PER_AXIS} for k, a in m["axes"].items()},
                 bound=m.get("bound"),
             )
         rows.append(row)

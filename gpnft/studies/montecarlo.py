@@ -86,7 +86,7 @@ def run_sample(config_text: str, overrides: list[str], seed: int, controllers: l
         sc = ct.load([*overrides, *out["draws"]])
         with tempfile.TemporaryDirectory(prefix="gpnft-mc-") as tmp:
             model_path = None
-            if any(needs_model(c) for c in controllers):
+            if any(needs_model(c, sc) for c in controllers):
                 stage = "collect"
                 t1 = time.perf_counter()
                 ds = collect(sc, sc.collect.samples, sc.collect.strategy, sc.collect.seed, log=_silent)

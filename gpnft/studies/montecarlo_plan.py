@@ -26,9 +26,11 @@ METRICS = (*METRIC_COLUMNS, "d_rmse_ratio")
 COLUMNS = ("seed", "controller", "axis", "status", "reason", *METRICS, "run_s", "collect_s", "train_s", "sample_s")
 
 
-def needs_model(controller: str) -> bool:
-    """Whether the controller needs a GP trained on the sample's own data."""
-    return controller.startswith("gp-")
+def needs_model(controller: str, sc: Scenario | None = None) -> bool:
+    """Whether the controller needs a GP trained on the sample's own data (its registry entry says)."""
+    from ..controllers.registry import needs_model as _needs
+
+    return _needs(controller, sc)
 
 
 @dataclass
@@ -69,7 +71,7 @@ class Study:
         d = f"runs/rerun-{seed}"
         cmds = []
         model = ""
-        if needs_model(controller):
+        if needs_model(controller, self.scenario):
             cmds.append(f"gpnft collect {cfg} --out {d}/data.npz {sets}")
             cmds.append(f"gpnft train {d}/data.npz --out {d}/model.npz")
             model = f" -m {d}/model.npz"
@@ -79,7 +81,7 @@ class Study:
 
 def plan(config: Path, overrides: list[str], controllers: list[str] | None, samples: int, seed: int, out: Path) -> Study:
     """Validate the study: config, draws (parsed and resolved), controllers, sample count."""
-    from ..controllers import CONTROLLER_NAMES
+    from ..controllers import registry
     from .compare import default_controllers
 
     if samples < 1:
@@ -93,11 +95,12 @@ def plan(config: Path, overrides: list[str], controllers: list[str] | None, samp
         raise ConfigError(sc.source, "montecarlo.draw", "nothing to draw: add e.g. plant.nominal.m1: truth * uniform(0.7, 1.3)")
     names = controllers or sc.montecarlo.controllers or default_controllers(sc, has_model=True)[0]
     for name in names:
-        if name not in CONTROLLER_NAMES:
-            raise GpnftError(f"--controllers: unknown controller '{name}' (allowed: {', '.join(CONTROLLER_NAMES)})")
-        section = name.replace("-", "_")
-        if section in ("eso_ntsm", "anftsm") and getattr(sc.controllers, section) is None:
-            raise GpnftError(f"--controllers: {name} needs controllers.{section} in {sc.source}")
+        try:
+            missing = registry.missing_section(registry.lookup(name, sc), sc)
+        except GpnftError as exc:
+            raise GpnftError(f"--controllers: {exc}") from None
+        if missing is not None:
+            raise GpnftError(f"--controllers: {name} needs controllers.{missing} in {sc.source}")
     if len(set(names)) != len(names):
         raise GpnftError("--controllers: a controller is listed twice")
     targets = []
