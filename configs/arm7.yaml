@@ -66,6 +66,13 @@ controllers:
     kp: [400.0, 400.0, 400.0, 400.0, 100.0, 100.0, 100.0]
     ki: [200.0, 200.0, 200.0, 200.0, 50.0, 50.0, 50.0]
     kd: [40.0, 40.0, 40.0, 40.0, 10.0, 10.0, 10.0]
+  eso_ntsm:                 # law (41) and its ESO (also the ESO of gp-eso-* and eso-nfttsm): the arm's surface and
+    sigma: 50.0             # observer; K1 = K2 = 3 instead of the arm's 150, which saturates the 87 / 12 N m
+    gamma: 1.28             # actuators for seconds and does not converge here
+    K1: 3.0
+    K2: 3.0
+    rho: 0.1
+    observer_bandwidth: 60.0
 
 gp:
   features: [qdd, qd, q, t] # 3n + 1 = 22 inputs

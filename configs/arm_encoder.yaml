@@ -21,3 +21,8 @@ sensors:
   velocity_cutoff_hz: 100.0
   acceleration_cutoff_hz: 50.0
   delay_steps: 0
+
+collect:
+  rounds: 3                  # with the smoothed labels (collect.smooth_labels, on by default with sensors), a third
+                             # round puts the data where the compensated loop settles: |e(T)| 4.0e-4 / 2.1e-4 rad
+                             # against 3.0e-3 / 5.3e-4 with two (docs/fair-comparisons.md)

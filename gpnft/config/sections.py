@@ -258,6 +258,10 @@ class CollectConfig:
     qd_range: list[Vec] | None = field(default=None, metadata=_check(magnitude(MAX_STATE)))
     u_range: list[Vec] | None = field(default=None, metadata=_check(magnitude(MAX_ACTUATOR_LIMIT)))
     t_range: Vec | None = field(default=None, metadata={"per_axis": False, "check": within(0.0, MAX_DURATION, lo_open=False)})
+    # with sensors.enabled: labels rebuilt offline by a zero-phase Savitzky-Golay fit (gpnft/sim/smoothing.py)
+    smooth_labels: bool = True
+    smooth_window: float = field(default=0.1, metadata=_check(within(0.0, MAX_DURATION)))  # s
+    smooth_polyorder: int = field(default=3, metadata=_check(within(1, 6, lo_open=False)))
 
 
 @dataclass(frozen=True)

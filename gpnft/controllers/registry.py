@@ -118,19 +118,24 @@ def names(scenario=None) -> list[str]:
 
 def lookup(name: str, scenario=None) -> ControllerSpec:
     """The declaration of ``name`` (one-line :class:`GpnftError` listing the names when unknown)."""
-    if name in CONTROLLERS:
-        return CONTROLLERS[name]
     combos = (getattr(scenario.controllers, "combinations", None) or {}) if scenario is not None else {}
     clash = next((c for c in combos if c in CONTROLLERS), None)
     if clash is not None:
         where = f"{scenario.source}: controllers.combinations.{clash}"
         raise GpnftError(f"{where}: '{clash}' is a built-in controller; choose another name")
+    if name in CONTROLLERS:
+        return CONTROLLERS[name]
     if name in combos:
         c = combos[name]
-        where = f"{scenario.source}: controllers.combinations.{name}"
-        _check_pair(c.law, c.estimator, where)
+        _check_pair(c.law, c.estimator, f"{scenario.source}: controllers.combinations.{name}")
         return ControllerSpec(name, c.description or f"law {c.law} with estimator {c.estimator}", c.law, c.estimator)
     raise GpnftError(f"unknown controller '{name}' (allowed: {', '.join(names(scenario))})")
+
+
+def check_combinations(scenario) -> None:
+    """Every ``controllers.combinations`` entry names a known law and an estimator it takes, and no preset."""
+    for name in getattr(scenario.controllers, "combinations", None) or {}:
+        lookup(name, scenario)
 
 
 def sections(spec: ControllerSpec) -> tuple[str, ...]:

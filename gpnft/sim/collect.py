@@ -4,7 +4,9 @@
 for the arm) and subsample to N points. ``uniform``: draw N states, torques and times uniformly
 over the config's ranges and take one MuJoCo evaluation each. No sample is dropped: without a
 sensor model the labels are exact simulation quantities; with one (``sensors.enabled``, rollout
-only) inputs and labels are the measured signals, as on a real robot, noise included.
+only) inputs and labels are the measured signals, as on a real robot, noise included; the labels
+are then rebuilt offline without phase lag from the measured positions (``collect.smooth_labels``,
+on by default; gpnft/sim/smoothing.py).
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from ..gp.features import build_features, feature_names
 from ..plants.base import Plant
 from ..versions import versions
 from .loop import disturbance_array
+from .smoothing import smoothed_labels
 
 
 def _meta(sc: Scenario, strategy: str, seed: int, samples: int, extra: dict) -> dict:
@@ -57,8 +60,12 @@ def collect_rollout(sc: Scenario, samples: int, seed: int, controller, progress:
         raise DataError(f"data-collection run {ro.status}")
     rng = np.random.default_rng(seed)
     if "measured" in ro.extras:
-        q, qd, qdd, d = measured_labels(ro)
+        c = sc.collect
+        smoothing = (c.smooth_window, c.smooth_polyorder) if c.smooth_labels else None
+        q, qd, qdd, d = measured_labels(ro, smoothing)
         extra = {"controller": controller.name, "signals": "measured (sensors.enabled)"}
+        if smoothing is not None:
+            extra["labels"] = f"zero-phase Savitzky-Golay, window {smoothing[0]:g} s, degree {smoothing[1]}"
     else:
         q, qd, qdd, d = ro.q, ro.qd, ro.qdd, ro.d_true
         extra = {"controller": controller.name}
@@ -67,17 +74,24 @@ def collect_rollout(sc: Scenario, samples: int, seed: int, controller, progress:
     return Dataset(X, d[idx], _meta(sc, "rollout", seed, len(idx), extra))
 
 
-def measured_labels(ro) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def measured_labels(ro, smoothing: tuple[float, int] | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """q, q', q'' and the label d = q'' - H0(q)^-1 u as the sensor model measured them, (m - 1, n) each.
 
     The measured q''_k (the filtered difference of the measured velocity) is only known at step
-    k + 1, so the last step has no label.
+    k + 1, so the last step has no label. With ``smoothing`` = (window s, degree), the label is
+    instead the zero-phase estimate of gpnft/sim/smoothing.py, from the central difference of the
+    measured positions: steps 1..m-2, (m - 2, n) each; the inputs stay the measured signals the GP
+    will see in the loop.
     """
     m = ro.extras["measured"]
     qdd = m["qdd_last"][1:]
     sl = slice(0, len(qdd))
-    d = qdd - np.linalg.solve(m["H0"][sl], ro.u[sl][..., None])[..., 0]
-    return m["q"][sl], m["qd"][sl], qdd, d
+    q, qd = m["q"][sl], m["qd"][sl]
+    if smoothing is None:
+        d = qdd - np.linalg.solve(m["H0"][sl], ro.u[sl][..., None])[..., 0]
+        return q, qd, qdd, d
+    d = smoothed_labels(m["q"], m["H0"], ro.u, ro.dt, *smoothing)
+    return q[1:], qd[1:], qdd[1:], d
 
 
 def collect_uniform(sc: Scenario, samples: int, seed: int, progress: Callable[[int], None] | None = None) -> Dataset:

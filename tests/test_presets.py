@@ -1,0 +1,89 @@
+"""The named controllers of earlier releases, now law × estimator pairs of the registry, give the
+same numbers bit for bit as the code before the split.
+
+The reference arrays (q, q', u, s, μ, var over 0.4 s, arm and arm_encoder, the GP preset exact,
+sparse and online) were written by ``benchmarks/preset_reference.py write`` on the checkout before
+the law × estimator split, with the GP models stored beside them.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import gpnft
+from gpnft.controllers import registry
+
+ROOT = Path(__file__).resolve().parent.parent
+REF = ROOT / "tests" / "assets" / "preset_reference.npz"
+
+
+def config_with(entry: str) -> str:
+    return f"extends: {ROOT / 'configs' / 'arm.yaml'}\ncontrollers:\n  combinations:\n    {entry}\n"
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("preset_reference", ROOT / "benchmarks" / "preset_reference.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_every_preset_reproduces_the_pre_split_outputs_exactly():
+    ref = np.load(REF)
+    new = _script().runs(REF)
+    assert sorted(new) == sorted(ref.files)
+    differ = [k for k in ref.files if not np.array_equal(ref[k], new[k], equal_nan=True)]
+    assert not differ, differ
+
+
+def test_the_presets_are_the_documented_pairs():
+    pairs = {n: (s.law, s.estimator) for n, s in registry.CONTROLLERS.items()}
+    assert pairs["gp-nfttsm"] == ("nfttsm", "gp") and pairs["eso-ntsm"] == ("ntsm41", "eso")
+    assert pairs["gp-eso-ntsm"] == ("ntsm41", "gp+eso") and pairs["gp-eso-nfttsm"] == ("nfttsm", "gp+eso")
+    assert tuple(registry.CONTROLLERS)[:7] == ("gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid", "oracle-nfttsm", "tde-nfttsm")
+
+
+def test_a_config_combination_is_the_same_controller_as_its_preset(tmp_path):
+    """`controllers.combinations` entry (law nfttsm, estimator tde) = the preset tde-nfttsm, bit for bit."""
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(config_with("my-tde: {law: nfttsm, estimator: tde}"))
+    sc = gpnft.load_scenario(cfg, ["simulation.duration=0.3"])
+    a, b = gpnft.simulate(sc, "my-tde"), gpnft.simulate(sc, "tde-nfttsm")
+    np.testing.assert_array_equal(a.u, b.u)
+    assert a.controller == "my-tde" and "my-tde" in registry.names(sc)
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ("{law: ntsm42, estimator: eso}", "combinations.x: unknown law 'ntsm42' \\(allowed: nfttsm, ntsm41, anftsm, pid\\)"),
+        ("{law: pid, estimator: gp}", "controllers.combinations.x: law 'pid' takes the estimators none, not 'gp'"),
+        ("{law: nfttsm}", "field 'controllers.combinations.x.estimator': missing"),
+    ],
+)
+def test_a_bad_combination_is_a_one_line_error(tmp_path, entry, message):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(config_with(f"x: {entry}"))
+    with pytest.raises(gpnft.GpnftError, match=message):
+        sc = gpnft.load_scenario(cfg)
+        gpnft.make_controller("x", sc)
+
+
+def test_a_combination_may_not_take_a_preset_name(tmp_path):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(config_with("pid: {law: nfttsm, estimator: tde}"))
+    with pytest.raises(gpnft.GpnftError, match="controllers.combinations.pid: 'pid' is a built-in controller"):
+        gpnft.make_controller("pid", gpnft.load_scenario(cfg))
+
+
+def test_gp_combinations_need_a_model_and_eso_ones_their_section(arm):
+    with pytest.raises(gpnft.GpnftError, match="controller 'gp-eso-ntsm' needs a trained model"):
+        gpnft.make_controller("gp-eso-ntsm", arm)
+    sc = gpnft.load_scenario("arm7")
+    assert registry.missing_section(registry.lookup("eso-nfttsm"), sc) is None
+    with pytest.raises(gpnft.GpnftError, match="controllers.anftsm is not configured"):
+        gpnft.make_controller("anftsm", sc)
