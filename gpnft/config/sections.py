@@ -32,6 +32,7 @@ from .formula import Formula
 
 Vec = list[float]
 
+
 @dataclass(frozen=True)
 class ArmParams:
     """Two-link arm: masses (kg) and lengths (m); COM at l/2, I = m l^2 / 4."""
@@ -195,11 +196,21 @@ class ANFTSMConfig:
 
 
 @dataclass(frozen=True)
+class CombinationConfig:
+    """A controller named by the config: a control law and an estimator of d (docs/controllers.md)."""
+
+    law: str
+    estimator: str
+    description: str = ""
+
+
+@dataclass(frozen=True)
 class ControllersConfig:
     nfttsm: NFTTSMConfig
     pid: PIDConfig
     eso_ntsm: ESONTSMConfig | None = None
     anftsm: ANFTSMConfig | None = None
+    combinations: dict[str, CombinationConfig] | None = None  # name -> {law, estimator} (gpnft/controllers/registry.py)
 
 
 GP_FEATURES = ("qdd", "qd", "q", "t", "phase")
@@ -247,6 +258,10 @@ class CollectConfig:
     qd_range: list[Vec] | None = field(default=None, metadata=_check(magnitude(MAX_STATE)))
     u_range: list[Vec] | None = field(default=None, metadata=_check(magnitude(MAX_ACTUATOR_LIMIT)))
     t_range: Vec | None = field(default=None, metadata={"per_axis": False, "check": within(0.0, MAX_DURATION, lo_open=False)})
+    # with sensors.enabled: labels rebuilt offline by a zero-phase Savitzky-Golay fit (gpnft/sim/smoothing.py)
+    smooth_labels: bool = True
+    smooth_window: float = field(default=0.1, metadata=_check(within(0.0, MAX_DURATION)))  # s
+    smooth_polyorder: int = field(default=3, metadata=_check(within(1, 6, lo_open=False)))
 
 
 @dataclass(frozen=True)
