@@ -358,7 +358,8 @@ def test_folder_under_proc_even_as_root(tmp_path):
         (["sweep", ARM, "-g", "controllers.nfttsm.alpha=1,2", "-o", "s", "-j", "0"], "error: --jobs: must be in [1, 256], got 0"),
         (
             ["run", ARM, "-c", "lqr", "-o", "r"],
-            "error: unknown controller 'lqr' (allowed: gp-nfttsm, nfttsm, eso-ntsm, anftsm, pid, oracle-nfttsm, tde-nfttsm, gp-eso-ntsm, gp-eso-nfttsm, gp-ntsm, eso-nfttsm)",
+            "error: unknown controller 'lqr' (allowed: gp-nfttsm, nfttsm, eso-ntsm, anftsm, pid, oracle-nfttsm, tde-nfttsm, "
+            "gp-eso-ntsm, gp-eso-nfttsm, gp-ntsm, eso-nfttsm)",
         ),
     ],
 )
