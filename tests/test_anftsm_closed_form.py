@@ -25,10 +25,16 @@ OVERRIDES = {
 }
 
 
-def _state():
+# (δ1, δ2): s far outside any boundary layer on both joints; or s = -0.87 (outside a layer of 0.5)
+# on joint 1 and s = 0.13 (inside it) on joint 2
+ERRORS = {"far": ([0.3, -0.4], [0.5, 0.6]), "layer": ([-0.3, 0.1], [-0.5, 0.05])}
+
+
+def _state(errors="far"):
     x = StepInput(2)
-    x.q[:], x.qr[:] = [0.4, -0.9], [0.1, -0.5]
-    x.qd[:], x.qrd[:] = [0.2, 0.7], [-0.3, 0.1]
+    d1, d2 = ERRORS[errors]
+    x.qr[:], x.qrd[:] = [0.1, -0.5], [-0.3, 0.1]
+    x.q[:], x.qd[:] = x.qr + d1, x.qrd + d2
     x.qrdd[:] = [1.0, -2.0]
     x.H0[:] = [[2.0, 0.3], [0.3, 0.5]]
     x.bias0[:] = [5.0, 1.0]
@@ -56,18 +62,34 @@ def _law(c, x, k_calls, layer=0.0):
     return x.H0 @ v + x.bias0, s
 
 
-@pytest.mark.parametrize("layer", [0.0, 0.05])
-def test_anftsm_law_and_adaptive_gains_follow_their_closed_forms(layer):
+@pytest.mark.parametrize("errors,layer", [("far", 0.0), ("far", 0.05), ("layer", 0.5)])
+def test_anftsm_law_and_adaptive_gains_follow_their_closed_forms(errors, layer):
     sc = gpnft.load_scenario("arm", {**OVERRIDES, "controllers.anftsm.boundary_layer": layer})
     c = sc.controllers.anftsm
     ctrl = gpnft.make_controller("anftsm", sc)
     ctrl.reset(2, DT, np.full(2, -np.inf), np.full(2, np.inf))
-    x, u = _state(), np.zeros(2)
+    x, u = _state(errors), np.zeros(2)
     for k in range(301):
         ctrl.compute(x, u)
         if k in (0, 1, 50, 300):
             ref, s = _law(c, x, k, layer)
             np.testing.assert_allclose(ctrl.s, s, rtol=1e-13)
             np.testing.assert_allclose(u, ref, rtol=1e-12)
+    if errors == "layer":
+        assert abs(s[0]) > layer > abs(s[1])  # one joint saturated, one inside the layer
     # the adaptation moved u measurably between the first and the last call
     assert np.max(np.abs(_law(c, x, 300, layer)[0] - _law(c, x, 0, layer)[0])) > 1e-3
+
+
+def test_anftsm_control_is_clipped_to_the_actuator_limits():
+    """Joint 1 above its upper limit, joint 2 below its lower one: u is the law clipped to them."""
+    sc = gpnft.load_scenario("arm", OVERRIDES)
+    c = sc.controllers.anftsm
+    x = _state("layer")
+    ref, _ = _law(c, x, 0)
+    hi, lo = np.array([ref[0] - 1.0, np.inf]), np.array([-np.inf, ref[1] + 1.0])
+    ctrl = gpnft.make_controller("anftsm", sc)
+    ctrl.reset(2, DT, lo, hi)
+    u = np.zeros(2)
+    ctrl.compute(x, u)
+    np.testing.assert_allclose(u, [ref[0] - 1.0, ref[1] + 1.0], rtol=1e-12)

@@ -87,13 +87,34 @@ def test_convergence_time_edge_cases():
 def test_effort_and_peak_of_a_sinusoidal_control(arm):
     t = np.arange(N) * DT
     amp, w = np.array([7.0, 2.0]), np.array([2 * np.pi * 1.25, 3.0 * np.pi])
-    m = compute_metrics(_rollout(arm, u=amp * np.sin(np.outer(t, w))))
+    u = amp * np.sin(np.outer(t, w))
+    m = compute_metrics(_rollout(arm, u=u))
     for j, name in enumerate(arm.axes):
         x = 2 * w[j] * DT  # sum_k sin^2(k y) = n/2 - (1/2) sum_k cos(k x) with x = 2 y
         sum_cos = math.sin(N * x / 2) * math.cos((N - 1) * x / 2) / math.sin(x / 2)
         assert m["axes"][name]["effort_u2"] == pytest.approx(amp[j] ** 2 * DT * (N / 2 - sum_cos / 2), rel=1e-10)
     assert m["axes"]["j1"]["max_abs_u"] == pytest.approx(7.0, rel=1e-12)  # t = 0.2 s is a sample at a peak
     assert m["axes"]["j2"]["max_abs_u"] == pytest.approx(2.0, rel=1e-12)  # t = 1/6 s is not a sample, t = 0.5 s is
+    # chattering of a sine: its centred 21-sample (0.02 s) average is D A sin(w t) with the Dirichlet
+    # factor D = sin(21 w dt / 2) / (21 sin(w dt / 2)), so the residual is (1 - D) A sin(w t)
+    half = t[N // 2 + 10 : N - 10]
+    for j, name in enumerate(arm.axes):
+        D = math.sin(21 * w[j] * DT / 2) / (21 * math.sin(w[j] * DT / 2))
+        rms = (1 - D) * amp[j] * math.sqrt(np.mean(np.sin(w[j] * half) ** 2))
+        assert m["axes"][name]["chattering"] == pytest.approx(rms, rel=1e-9)
+
+
+def test_metrics_summary_fields(arm):
+    ro = _rollout(arm)
+    ro.wall_s = 0.5
+    m = compute_metrics(ro)
+    assert (m["scenario"], m["controller"], m["status"], m["steps"]) == ("arm", "synthetic", "ok", N)
+    assert m["dt"] == DT and m["duration"] == pytest.approx(N * DT)
+    assert m["thresholds"] == {"position": arm.metrics.position_threshold, "velocity": arm.metrics.velocity_threshold}
+    assert m["realtime_factor"] == pytest.approx(N * DT / 0.5)
+    ro.wall_s = 0.0
+    assert compute_metrics(ro)["realtime_factor"] is None  # no wall time measured
+    assert "bound" not in m  # the fixed-time bound is reported for law (25) only
 
 
 def test_chattering_of_a_switching_and_a_linear_control():
