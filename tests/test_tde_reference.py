@@ -37,6 +37,7 @@ def test_estimate_is_the_independent_d_one_step_late(arm, name):
     assert scale > 5.0  # d is large here (gravity, model error): the check below is not vacuous
     np.testing.assert_allclose(ro.mu[1:], d[:-1], rtol=0, atol=1e-9 * scale)
     assert np.all(ro.mu[0] == 0.0)  # nothing to replay at the first step
+    assert np.all(ro.var == 0.0)  # no variance: K_GP stays K_c (docs/theory.md#estimators)
     # one step late, not current: the estimate differs from its own step's d by d's change over dt
     assert np.max(np.abs(ro.mu[1:] - d[1:])) > 1e3 * 1e-9 * scale
 
