@@ -30,7 +30,7 @@ def bound(
     set_: list[str] = typer.Option([], "--set", help="Override any field, e.g. controllers.nfttsm.theta=0.6"),
     target: float | None = typer.Option(None, "--target", help="Also list the (θ, ψ) that give this T_max (s)"),
 ) -> None:
-    """The fixed-time bound T1, T2, T_max of law (25) (SPEC section 5) for the config's parameters."""
+    """The fixed-time bound T1, T2, T_max of law (25) (docs/theory.md#bound, eq. (26)) for the config's parameters."""
     from ..sim.bound import equal_theta_psi, fixed_time_bound, psi_for
 
     try:
