@@ -78,7 +78,9 @@ def select_joints(m: mujoco.MjModel, path: str | Path, joints: list[str] | None,
             raise ModelError(path, "<actuator>", "no hinge or slide joint is driven by an actuator (nothing to control)")
         return chosen
     hinge_slide = [
-        mujoco.mj_id2name(m, _J, j) for j in range(m.njnt) if int(m.jnt_type[j]) in (_HINGE, _SLIDE) and mujoco.mj_id2name(m, _J, j)
+        mujoco.mj_id2name(m, _J, j)
+        for j in range(m.njnt)
+        if int(m.jnt_type[j]) in (_HINGE, _SLIDE) and mujoco.mj_id2name(m, _J, j)
     ]
     for name in joints:
         if name not in hinge_slide:
@@ -125,9 +127,7 @@ def _held_pose(m: mujoco.MjModel, b: int, qpos: np.ndarray) -> tuple[np.ndarray,
     return pos, _mul(m.body_quat[b], Q)
 
 
-def hold_joints(
-    spec: mujoco.MjSpec, m: mujoco.MjModel, path: str | Path, controlled: list[str], qpos: np.ndarray
-) -> Held:
+def hold_joints(spec: mujoco.MjSpec, m: mujoco.MjModel, path: str | Path, controlled: list[str], qpos: np.ndarray) -> Held:
     """Delete every joint of ``spec`` (compiled as ``m``) not in ``controlled``, held at ``qpos`` (m.nq,).
 
     ``controlled`` comes from :func:`select_joints`. Keyframes keep their controlled entries.
@@ -152,7 +152,11 @@ def hold_joints(
                 "a held joint follows this controlled joint on the same body; control it too or hold this one",
             )
         if spec.bodies[b].frame is not None:
-            raise ModelError(path, f"body {label(m, mujoco.mjtObj.mjOBJ_BODY, b)}", "holding a joint of a body inside a <frame> is not supported")
+            raise ModelError(
+                path,
+                f"body {label(m, mujoco.mjtObj.mjOBJ_BODY, b)}",
+                "holding a joint of a body inside a <frame> is not supported",
+            )
 
     # what only concerns held joints
     tendons = set()
@@ -196,7 +200,12 @@ def hold_joints(
         body = spec.bodies[b]
         body.alt.type = mujoco.mjtOrientation.mjORIENTATION_QUAT
         body.pos, body.quat = pos.tolist(), quat.tolist()
-    for kind, ids in ((spec.sensors, sensors), (spec.equalities, equalities), (spec.actuators, actuators), (spec.tendons, tendons)):
+    for kind, ids in (
+        (spec.sensors, sensors),
+        (spec.equalities, equalities),
+        (spec.actuators, actuators),
+        (spec.tendons, tendons),
+    ):
         for el in [el for i, el in enumerate(list(kind)) if i in ids]:
             spec.delete(el)
     for b in bodies:

@@ -1,0 +1,122 @@
+"""Servos become torque motors: MuJoCo's qfrc_actuator on the converted model is the commanded torque,
+clipped to the servo's limits as written in the XML (not as the converter computes them)."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from gpnft.mjcf_plant import ModelError
+from gpnft.plants.servos import convert_servos
+
+# one joint per servo type; the expected torque interval of each, read off the XML by hand
+SERVOS = """
+<mujoco>
+  <compiler autolimits="true"/>
+  <worldbody>
+    <body name="b0"><joint name="pos" axis="0 0 1"/><geom size="0.1" mass="1"/>
+    <body name="b1"><joint name="vel" axis="0 1 0"/><geom size="0.1" mass="1"/>
+    <body name="b2"><joint name="intvel" axis="1 0 0"/><geom size="0.1" mass="1"/>
+    <body name="b3"><joint name="general" axis="0 0 1"/><geom size="0.1" mass="1"/>
+    <body name="b4"><joint name="filtered" axis="0 1 0" actuatorfrcrange="-3 4"/><geom size="0.1" mass="1"/>
+    <body name="b5"><joint name="free_torque" axis="1 0 0"/><geom size="0.1" mass="1"/>
+    <body name="b6"><joint name="geared" type="slide" axis="0 0 1" actuatorfrcrange="-7 50"/><geom size="0.1" mass="1"/>
+    </body></body></body></body></body></body></body>
+  </worldbody>
+  <actuator>
+    <position name="a_pos" joint="pos" kp="3500" kv="20" forcerange="-150 150" ctrlrange="-3 3"/>
+    <velocity name="a_vel" joint="vel" kv="40" forcerange="-28 28"/>
+    <intvelocity name="a_intvel" joint="intvel" kp="100" actrange="-1 1" forcerange="-12 12"/>
+    <general name="a_general" joint="general" biastype="affine" gainprm="4500" biasprm="0 -4500 -450" forcerange="-87 87"/>
+    <position name="a_filtered" joint="filtered" kp="50" timeconst="0.02"/>
+    <position name="a_free" joint="free_torque" kp="10"/>
+    <position name="a_geared" joint="geared" kp="10" gear="2" forcerange="-5 10"/>
+  </actuator>
+  <keyframe><key name="home" qpos="0.1 0 0 0 0 0 0" ctrl="0.1 0 0 0 0 0 0" act="0.5 0.2"/></keyframe>
+</mujoco>
+"""
+EXPECTED = {  # actuator -> (low, high) in N m (N for the slide)
+    "a_pos": (-150, 150),
+    "a_vel": (-28, 28),
+    "a_intvel": (-12, 12),
+    "a_general": (-87, 87),
+    "a_filtered": (-3, 4),  # no forcerange: the joint's actuatorfrcrange
+    "a_free": (-math.inf, math.inf),  # neither: unlimited
+    "a_geared": (-7, 20),  # gear 2 x forcerange [-5, 10] = [-10, 20], then the joint's [-7, 50]
+}
+
+
+def _converted(xml: str = SERVOS):
+    spec = mujoco.MjSpec.from_string(xml)
+    convs = convert_servos(spec, spec.compile(), "servos.xml")
+    return spec.compile(), convs
+
+
+def test_converted_force_is_commanded_torque_clipped_to_servo_limits():
+    m, convs = _converted()
+    assert [c.actuator for c in convs] == [f"'{a}'" for a in EXPECTED]
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(0)
+    for u in (rng.uniform(-300, 300, m.nu), np.full(m.nu, 1e3), np.full(m.nu, -1e3), np.array([1.0, -2, 3, -4, 0.5, 9, 6])):
+        d.qvel[:] = rng.normal(size=m.nv)  # a servo's force would depend on q and q'; a motor's does not
+        d.qpos[:] = rng.normal(size=m.nq)
+        d.ctrl[:] = u
+        mujoco.mj_forward(m, d)
+        want = [np.clip(u[i], *EXPECTED[name]) for i, name in enumerate(EXPECTED)]
+        np.testing.assert_allclose(d.qfrc_actuator, want, rtol=0, atol=1e-9)
+
+
+def test_lines_say_what_each_servo_was_and_where_its_limit_came_from():
+    _, convs = _converted()
+    lines = {c.actuator.strip("'"): c.line() for c in convs}
+    assert "position servo (kp 3500, kv 20)" in lines["a_pos"] and "[-150, 150] from forcerange" in lines["a_pos"]
+    assert "velocity servo (kv 40)" in lines["a_vel"]
+    assert "intvelocity servo (kp 100)" in lines["a_intvel"] and "(integrator) dropped" in lines["a_intvel"]
+    assert "position servo (kp 4500, kv 450)" in lines["a_general"]
+    assert "from joint actuatorfrcrange" in lines["a_filtered"] and "(filter, tau 0.02 s) dropped" in lines["a_filtered"]
+    assert lines["a_free"].endswith("-> torque motor, unlimited")
+    assert "[-7, 20] from forcerange and joint actuatorfrcrange" in lines["a_geared"]
+
+
+def test_dropped_activations_leave_the_keyframe_and_servo_setpoints_are_zeroed():
+    m, _ = _converted()
+    assert m.na == 0
+    np.testing.assert_array_equal(m.key_ctrl[0], np.zeros(m.nu))
+    np.testing.assert_array_equal(m.key_qpos[0], [0.1, 0, 0, 0, 0, 0, 0])
+
+
+def test_a_motor_is_left_as_written():
+    xml = SERVOS.replace(
+        '<velocity name="a_vel" joint="vel" kv="40" forcerange="-28 28"/>',
+        '<motor name="a_vel" joint="vel" gear="3" ctrlrange="-1 1"/>',
+    )
+    m, convs = _converted(xml)
+    assert "'a_vel'" not in [c.actuator for c in convs]
+    assert m.actuator_gear[1, 0] == 3.0 and list(m.actuator_ctrlrange[1]) == [-1.0, 1.0]
+
+
+def test_tendon_transmission_refused_naming_the_tendon():
+    xml = """<mujoco><worldbody><body><joint name="a" axis="0 0 1"/><geom size=".1"/><body><joint name="b" axis="0 0 1"/>
+      <geom size=".1"/></body></body></worldbody><tendon><fixed name="split">
+      <joint joint="a" coef="0.5"/><joint joint="b" coef="0.5"/></fixed></tendon>
+      <actuator><position name="grip" tendon="split" kp="10"/></actuator></mujoco>"""
+    spec = mujoco.MjSpec.from_string(xml)
+    with pytest.raises(ModelError, match=r"^g.xml: actuator 'grip': drives tendon 'split'; only actuators on one joint"):
+        convert_servos(spec, spec.compile(), "g.xml")
+
+
+def test_conversion_off_refuses_the_servo_naming_the_field():
+    spec = mujoco.MjSpec.from_string(SERVOS)
+    with pytest.raises(
+        ModelError, match=r"actuator 'a_pos': is a position servo \(kp 3500, kv 20\), not a torque motor \(plant.servos"
+    ):
+        convert_servos(spec, spec.compile(), "s.xml", convert=False)
+
+
+def test_muscle_refused():
+    xml = """<mujoco><worldbody><body><joint name="a" axis="0 0 1"/><geom size=".1"/></body></worldbody>
+      <actuator><muscle name="m" joint="a" lengthrange="-1 1"/></actuator></mujoco>"""
+    spec = mujoco.MjSpec.from_string(xml)
+    with pytest.raises(ModelError, match="actuator 'm': is a muscle or user-defined actuator, not a servo"):
+        convert_servos(spec, spec.compile(), "m.xml")
