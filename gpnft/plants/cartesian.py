@@ -243,7 +243,9 @@ def _check(path: TaskPath, k: int, e: np.ndarray) -> None:
     ro = float(np.linalg.norm(e[3:])) if e.size > 3 else 0.0
     if not (rp <= POSITION_TOL and ro <= ORIENTATION_TOL):
         what = (
-            f"position residual {rp * 1e3:.3g} mm" if not rp <= POSITION_TOL else f"orientation residual {math.degrees(ro):.3g} deg"
+            f"position residual {rp * 1e3:.3g} mm"
+            if not rp <= POSITION_TOL
+            else f"orientation residual {math.degrees(ro):.3g} deg"
         )
         raise IKError(
             f"the path is unreachable or singular: {what} at t = {path.t[k]:g} s "
@@ -389,5 +391,7 @@ def joint_reference(
     if out.size:
         k, i = (int(x) for x in out[0])
         name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, int(m.dof_jntid[i]))
-        raise IKError(f"the path drives joint '{name}' to {q[k, i]:.4g}, outside its range [{lo[i]:.4g}, {hi[i]:.4g}], at t = {t[k]:g} s")
+        raise IKError(
+            f"the path drives joint '{name}' to {q[k, i]:.4g}, outside its range [{lo[i]:.4g}, {hi[i]:.4g}], at t = {t[k]:g} s"
+        )
     return JointPath(q, qd, qdd, res_p, res_o)
