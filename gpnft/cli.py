@@ -119,6 +119,15 @@ def _load(config: Path, overrides: list[str], duration: float | None = None, dt:
     return load_scenario(config, ov)
 
 
+def _announce(sc) -> None:
+    """Once at the start of a run: what was done to a published MJCF model (servos converted, joints held)."""
+    if sc.plant.kind == "mjcf":
+        from .plants.mjcf import inspect_model, model_options
+
+        for line in inspect_model(sc.plant.model, model_options(sc), sc.source).prep.lines():
+            typer.echo(line, err=True)
+
+
 class _Progress:
     """A typer progress bar fed with step counts."""
 
@@ -220,6 +229,7 @@ def run(
 
     try:
         sc = _load(config, set_, duration, dt)
+        _announce(sc)
         check_output_dir(out)
         plant = api.build_plant(sc)
         live = _live_target(connect, spawn)
@@ -265,6 +275,7 @@ def collect(
 
     try:
         sc = _load(config, set_)
+        _announce(sc)
         strategy = strategy or sc.collect.strategy
         if strategy not in ("rollout", "uniform"):
             _fail(f"--strategy: got '{strategy}', allowed: rollout, uniform")
@@ -360,6 +371,7 @@ def compare(
 
     try:
         sc = _load(config, set_, duration)
+        _announce(sc)
         check_output_dir(out)
         if controllers:
             names = [c.strip() for c in controllers.split(",") if c.strip()]

@@ -498,6 +498,22 @@ class _Writer:
                     static=True,
                     recording=self.rec,
                 )
+            task = ro.extras.get("task")
+            if task is not None and len(task["actual"]):  # the frame's target path and its actual path
+                stride = max(1, len(task["actual"]) // 2000)
+                if i == 0:
+                    rr.log(
+                        "/world/task_target",
+                        rr.LineStrips3D([np.ascontiguousarray(task["target"][::stride])], colors=[(90, 90, 90)], radii=[0.002]),
+                        static=True,
+                        recording=self.rec,
+                    )
+                rr.log(
+                    f"/world/{c}/task_path",
+                    rr.LineStrips3D([np.ascontiguousarray(task["actual"][::stride])], colors=[colour], radii=[0.003]),
+                    static=True,
+                    recording=self.rec,
+                )
             for entity, (labels, values) in _extra_series(ro).items():
                 for col, label in enumerate(labels):
                     path = f"{entity}/{label}/{c}"

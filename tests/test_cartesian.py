@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from gpnft.expr import Formula
+from gpnft.config.formula import Formula
 from gpnft.plants.cartesian import Frame, IKError, TaskPath, joint_reference, quaternion_path
 
 MODELS = Path(__file__).resolve().parents[1] / "models"

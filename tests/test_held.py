@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from gpnft.mjcf_plant import ModelError
+from gpnft.errors import ModelError
 from gpnft.plants.held import hold_joints, select_joints
 
 MODELS = Path(__file__).resolve().parents[1] / "models"

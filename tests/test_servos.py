@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from gpnft.mjcf_plant import ModelError
+from gpnft.errors import ModelError
 from gpnft.plants.servos import convert_servos
 
 # one joint per servo type; the expected torque interval of each, read off the XML by hand

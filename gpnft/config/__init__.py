@@ -49,6 +49,7 @@ from .sections import (
     Scenario,
     SensorsConfig,
     SimulationConfig,
+    TaskReference,
 )
 
 __all__ = [
@@ -58,4 +59,5 @@ __all__ = [
     "ChaserParams", "CollectConfig", "ControllersConfig", "ESONTSMConfig", "GPConfig", "MetricsConfig",
     "MjcfBodyNominal", "MjcfJointExtra", "MjcfNominal", "MjcfPayload", "MjcfTruth", "MonteCarloConfig",
     "NFTTSMConfig", "PIDConfig", "PlantConfig", "Scenario", "SensorsConfig", "SimulationConfig",
+    "TaskReference",
 ]  # fmt: skip

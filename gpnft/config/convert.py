@@ -42,7 +42,7 @@ def _convert(tp: Any, value: Any, source: str, path: str) -> Any:
         if value is None and type(None) in args:
             return None
         inner = [a for a in args if a is not type(None)]
-        return _convert(inner[0], value, source, path)
+        return _convert(_union_member(inner, value), value, source, path)
     if dataclasses.is_dataclass(tp):
         return build(tp, value, source, path)
     if origin is Literal:
@@ -93,6 +93,18 @@ def _convert(tp: Any, value: Any, source: str, path: str) -> Any:
             raise ConfigError(source, path, f"expected a mapping, got {show(value)}")
         return value
     raise TypeError(f"unsupported config type {tp}")
+
+
+def _union_member(args: list, value: Any) -> Any:
+    """The member of a union a value is meant for: a mapping goes to a dataclass, a list to a list
+    type, anything else to the first member that is neither (else the first member)."""
+    if isinstance(value, dict):
+        wanted = [a for a in args if dataclasses.is_dataclass(a) or a is dict]
+    elif isinstance(value, list):
+        wanted = [a for a in args if typing.get_origin(a) is list]
+    else:
+        wanted = [a for a in args if typing.get_origin(a) is not list and not dataclasses.is_dataclass(a)]
+    return (wanted or args)[0]
 
 
 def show(value: Any, limit: int = 80) -> str:

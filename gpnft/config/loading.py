@@ -17,7 +17,7 @@ from ..errors import ConfigError
 from . import scenarios
 from .convert import broadcast, build, show
 from .formula import Formula, FormulaError
-from .rules import AXIS_NAME, check_baselines, check_horizon, check_nfttsm, check_sensors
+from .rules import AXIS_NAME, check_baselines, check_horizon, check_nfttsm, check_sensors, check_task_reference
 from .sections import GP_FEATURES, Scenario
 
 
@@ -34,7 +34,10 @@ def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
     for i, a in enumerate(sc.axes):
         if not AXIS_NAME.fullmatch(a):
             raise ConfigError(source, f"axes[{i}]", f"got {show(a)}, allowed: 1-32 letters, digits, '_', '.', '-'")
-    for name in ("disturbance", "reference"):
+    task = sc.task_reference
+    if task is not None:
+        check_task_reference(task, sc.plant.kind, source)
+    for name in ("disturbance",) if task is not None else ("disturbance", "reference"):
         lst = getattr(sc, name)
         if len(lst) != n:
             raise ConfigError(source, name, f"expected {n} formulas (one per axis), got {len(lst)}")
@@ -43,6 +46,12 @@ def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
                 Formula(text, {"q0": 0.0, "i": 0.0})
             except FormulaError as exc:
                 raise ConfigError(source, f"{name}[{i}]", str(exc)) from None
+    if sc.plant.kind != "mjcf":
+        for name, unset in (("joints", None), ("hold", {}), ("servos", "torque")):
+            if getattr(sc.plant, name) != unset:
+                raise ConfigError(
+                    source, f"plant.{name}", "applies to plant.kind: mjcf only (an MJCF model's joints and actuators)"
+                )
     if sc.plant.payload_mass is not None:
         if sc.plant.kind != "two_link_arm":
             also = " (an mjcf plant takes plant.truth.payload: {body, mass})" if sc.plant.kind == "mjcf" else ""

@@ -10,8 +10,8 @@ import numpy as np
 
 from ..errors import ConfigError
 from .checks import MASS_RANGE, MAX_ABS_NUMBER, MAX_STEPS, format_number
-from .formula import Formula
-from .sections import ControllersConfig, NFTTSMConfig, Scenario, SensorsConfig
+from .formula import Formula, FormulaError
+from .sections import ControllersConfig, NFTTSMConfig, Scenario, SensorsConfig, TaskReference
 
 
 def check_rules(rules: list[tuple[str, Any, str]], path: str, source: str, why: str) -> None:
@@ -90,6 +90,9 @@ def check_horizon(sc: Scenario, source: str) -> None:
     big = MAX_ABS_NUMBER
     checks = [("disturbance", i, f, 0) for i, f in enumerate(sc.disturbance_formulas())]
     checks += [("reference", i, f, o) for i, f in enumerate(sc.reference_formulas()) for o in range(3)]
+    task = sc.task_reference
+    if task is not None:
+        checks += [(f"reference.{k}", i, Formula(text), o) for k, i, text in _task_formulas(task) for o in range(3)]
     for name, i, f, order in checks:
         bad = _first_bad_time(f, order, t, -big, big)
         if bad is not None:
@@ -119,6 +122,36 @@ def _payload_formula(sc: Scenario) -> tuple[str, str] | None:
     truth = sc.param_objects()[0]
     payload = getattr(truth, "payload", None)
     return ("plant.truth.payload.mass", payload.mass) if payload is not None else None
+
+
+def _task_formulas(task: TaskReference) -> list[tuple[str, int, str]]:
+    out = [("position", i, text) for i, text in enumerate(task.position)]
+    if isinstance(task.orientation, list):
+        out += [("orientation", i, text) for i, text in enumerate(task.orientation)]
+    return out
+
+
+def check_task_reference(task: TaskReference, kind: str, source: str) -> None:
+    """A task-space reference: an mjcf plant, 3 position formulas, hold/free or 4 quaternion formulas."""
+    if kind != "mjcf":
+        raise ConfigError(source, "reference", "a task-space reference (frame, position) needs plant.kind: mjcf")
+    if len(task.position) != 3:
+        raise ConfigError(source, "reference.position", f"expected 3 formulas of t (x, y, z in m), got {len(task.position)}")
+    if isinstance(task.orientation, str) and task.orientation not in ("hold", "free"):
+        raise ConfigError(
+            source,
+            "reference.orientation",
+            f"got {task.orientation!r}, allowed: hold, free, or 4 quaternion formulas (w, x, y, z)",
+        )
+    if isinstance(task.orientation, list) and len(task.orientation) != 4:
+        raise ConfigError(
+            source, "reference.orientation", f"expected 4 quaternion formulas (w, x, y, z), got {len(task.orientation)}"
+        )
+    for k, i, text in _task_formulas(task):
+        try:
+            Formula(text)
+        except FormulaError as exc:
+            raise ConfigError(source, f"reference.{k}[{i}]", str(exc)) from None
 
 
 def check_sensors(c: SensorsConfig, dt: float, source: str) -> None:

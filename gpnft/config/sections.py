@@ -32,6 +32,7 @@ from .formula import Formula
 
 Vec = list[float]
 
+
 @dataclass(frozen=True)
 class ArmParams:
     """Two-link arm: masses (kg) and lengths (m); COM at l/2, I = m l^2 / 4."""
@@ -101,7 +102,9 @@ class MjcfNominal:
 
     Masses scale by ``mass_scale``, inertias about the COM by ``inertia_scale`` (default: the
     mass scale), per body times ``bodies: {name: {mass_scale, inertia_scale, com_shift [m, body
-    frame]}}``. Damping, friction loss and armature are dropped unless ``keep_*`` is true.
+    frame]}}``. Damping and friction loss are dropped unless ``keep_*`` is true; armature (the
+    drive's reflected rotor inertia, a datasheet value that no payload or tooling changes) is kept
+    as written unless ``keep_armature: false`` (docs/your-own-robot.md, "Armature").
     """
 
     mass_scale: float = field(default=1.0, metadata=_check(within(*SCALE_RANGE, lo_open=False)))
@@ -109,7 +112,7 @@ class MjcfNominal:
     bodies: dict = field(default_factory=dict)
     keep_damping: bool = False
     keep_frictionloss: bool = False
-    keep_armature: bool = False
+    keep_armature: bool = True
 
 
 @dataclass(frozen=True)
@@ -120,6 +123,28 @@ class PlantConfig:
     nominal: dict = field(default_factory=dict)
     actuator_limit: Vec | None = field(default=None, metadata=_check(within(0.0, MAX_ACTUATOR_LIMIT)))
     payload_mass: str | None = None
+    # kind: mjcf only (docs/your-own-robot.md): the controlled joints (default: every hinge/slide driven
+    # by its own actuator), the values the others are held at (default: keyframe 'home', else qpos0),
+    # and whether servos become torque motors ("torque") or are refused ("refuse")
+    joints: list[str] | None = None
+    hold: dict = field(default_factory=dict)
+    servos: Literal["torque", "refuse"] = "torque"
+
+
+@dataclass(frozen=True)
+class TaskReference:
+    """``reference`` in the task space of a site or body of an mjcf model: joint references come
+    from inverse kinematics on the true kinematics at load (gpnft/plants/cartesian.py).
+
+    ``position``: 3 formulas of t (m, world frame). ``orientation``: ``hold`` (the frame's orientation
+    at the start posture), ``free`` (position only), or 4 formulas of a quaternion (w, x, y, z; world
+    frame). ``posture``: the null-space target of a redundant arm, a keyframe name or one value per axis.
+    """
+
+    frame: str
+    position: list[str]
+    orientation: str | list[str] = "hold"
+    posture: str | Vec = "home"
 
 
 @dataclass(frozen=True)
@@ -253,6 +278,8 @@ class CollectConfig:
 class MetricsConfig:
     position_threshold: Vec = field(metadata=_check(positive))
     velocity_threshold: Vec = field(metadata=_check(positive))
+    # a task-space reference's position/orientation error maxima are taken over t >= this (s)
+    task_settle_time: float = field(default=2.0, metadata=_check(within(0.0, MAX_DURATION, lo_open=False)))
 
 
 @dataclass(frozen=True)
@@ -305,7 +332,7 @@ class Scenario:
     plant: PlantConfig
     simulation: SimulationConfig
     disturbance: list[str]
-    reference: list[str]
+    reference: list[str] | TaskReference  # per-axis formulas of t, or a task-space path
     controllers: ControllersConfig
     metrics: MetricsConfig
     gp: GPConfig = field(default_factory=GPConfig)
@@ -342,7 +369,15 @@ class Scenario:
         """Per-axis constants a reference or disturbance formula may use: q0 (the axis' start), i (its index)."""
         return {"q0": float(self.simulation.q0[i]), "i": float(i)}
 
+    @property
+    def task_reference(self) -> TaskReference | None:
+        """The task-space reference, or None when the reference is per-axis formulas."""
+        return self.reference if isinstance(self.reference, TaskReference) else None
+
     def reference_formulas(self) -> list[Formula]:
+        """The per-axis reference formulas ([] for a task-space reference: its q_d comes from IK)."""
+        if self.task_reference is not None:
+            return []
         return [Formula(s, self.axis_names(i)) for i, s in enumerate(self.reference)]
 
     def disturbance_formulas(self) -> list[Formula]:

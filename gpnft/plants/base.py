@@ -176,6 +176,7 @@ class Plant:
         self.payload_formula = payload
         self.payload_unit_inertia = unit_inertia(PAYLOAD_RADIUS)  # kg m^2 per kg of payload
         nominal_passive = {}
+        self.preparation: list[str] = []  # mjcf: servo conversions and held joints, one line each
         if kind == "mjcf":
             from .mjcf import FRICTION_VELOCITY, build_specs
 
@@ -183,6 +184,7 @@ class Plant:
             spec, nom_spec = built.truth, built.nominal
             self.payload_formula = payload = built.payload_mass
             self.payload_unit_inertia = built.payload_unit_inertia
+            self.preparation = built.info.prep.lines()
             self.cw = self.cw_nominal = None
             nominal_passive = {
                 "damping": built.nominal_damping,

@@ -12,6 +12,7 @@ import mujoco
 
 from ..config import Scenario
 from .base import Plant
+from .inertia import InertiaCheck
 
 
 def _v(x) -> str:
@@ -41,6 +42,11 @@ def describe(sc: Scenario) -> str:
         f"- {plant.n} controlled DoF: {', '.join(sc.axes)}",
         f"- gravity {_v(t.opt.gravity)} m/s^2, time step {t.opt.timestep:g} s, contacts {'on' if contacts else 'off'}",
         "",
+        *(
+            ["## The model as prepared (truth and nominal alike)", "", *(f"- {x}" for x in plant.preparation), ""]
+            if plant.preparation
+            else []
+        ),
         "## Bodies (cells: truth / nominal; one value where they agree)",
         "",
         "| body | mass (kg) | COM in body frame (m) | principal inertia about COM (kg m^2) |",
@@ -78,6 +84,9 @@ def describe(sc: Scenario) -> str:
             f"| {axis} | {kind} | {_pair(t.dof_damping[k], d_n)} | {_pair(t.dof_frictionloss[k], f_n)} | "
             f"{_pair(t.dof_armature[k], nm.dof_armature[k])} | {rng} | {lim} |"
         )
+    check = InertiaCheck.of(list(sc.axes), t, nm, sc.simulation.q0)
+    lines += ["", "## Effective inertia diag H(q0) (armature included)", "", *check.table()]
+    lines += [f"- warning: {w}" for w in check.warnings()]
     lines += ["", _payload_note(sc, plant), ""]
     return "\n".join(lines)
 

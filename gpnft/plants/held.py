@@ -20,7 +20,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from ..mjcf_plant import ModelError
+from ..errors import ModelError
 from .servos import label
 
 _HINGE = int(mujoco.mjtJoint.mjJNT_HINGE)

@@ -20,8 +20,10 @@ and the additions of :class:`~gpnft.config.MjcfTruth`. Nominal = the same file t
 from __future__ import annotations
 
 import copy
+import dataclasses
+import logging
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import mujoco
@@ -38,8 +40,13 @@ from ..config import (
 from ..config.convert import build as _build
 from ..config.formula import Formula, FormulaError
 from ..errors import ConfigError, ModelError
+from .inertia import InertiaCheck
 from .payload import DEFAULT_RADIUS, add_payload, unit_inertia
+from .published import ModelOptions, Preparation, prepared_spec
+from .published import compile_model as _compile
+from .taskref import TaskSolution, solve_task, task_start
 
+LOG = logging.getLogger("gpnft.plants")  # load-time warnings (a nominal model off by > 5x on a joint)
 FRICTION_VELOCITY = 0.01  # rad/s (m/s): tanh(q'/v) smoothing of a kept friction loss in the nominal model
 _NAN6 = [math.nan] * 6
 
@@ -66,6 +73,9 @@ class ModelInfo:
     bodies: list[str]
     q_home: list[float]
     home_source: str  # "keyframe 'home'" or "qpos0"
+    options: ModelOptions = ModelOptions()
+    prep: Preparation = Preparation()  # servo conversions and held joints
+    keys: dict[str, list[float]] = field(default_factory=dict)  # keyframe name -> qpos of the controlled joints
 
     @property
     def names(self) -> list[str]:
@@ -86,26 +96,6 @@ def resolve_model(model: str, source: str) -> Path:
     raise ConfigError(source, "plant.model", f"no MJCF file {model!r} (relative to the config file, or packaged: {packaged})")
 
 
-def load_spec(path: str | Path) -> mujoco.MjSpec:
-    """Parse an MJCF file (meshes, includes and assets resolve relative to it, as MuJoCo does)."""
-    try:
-        return mujoco.MjSpec.from_file(str(path))
-    except Exception as exc:  # noqa: BLE001 - MuJoCo raises ValueError/RuntimeError with its own text
-        raise ModelError(path, "<mujoco>", f"cannot load: {_first_line(exc)}") from None
-
-
-def _compile(spec: mujoco.MjSpec, path: str | Path) -> mujoco.MjModel:
-    try:
-        return spec.compile()
-    except Exception as exc:  # noqa: BLE001
-        raise ModelError(path, "<mujoco>", f"does not compile: {_first_line(exc)}") from None
-
-
-def _first_line(exc: Exception) -> str:
-    text = " ".join(str(exc).split("\n")[:2]).strip()
-    return text.removeprefix("Error: ").strip() or type(exc).__name__
-
-
 def _name(m: mujoco.MjModel, obj: mujoco.mjtObj, i: int) -> str:
     name = mujoco.mj_id2name(m, obj, i)
     return f"'{name}'" if name else f"#{i} (unnamed)"
@@ -117,9 +107,10 @@ def _name(m: mujoco.MjModel, obj: mujoco.mjtObj, i: int) -> str:
 _JOINT_KIND = {int(mujoco.mjtJoint.mjJNT_HINGE): "hinge", int(mujoco.mjtJoint.mjJNT_SLIDE): "slide"}
 
 
-def inspect_model(path: str | Path) -> ModelInfo:
-    """Load and check an MJCF; raise :class:`ModelError` for anything the controller cannot handle."""
-    spec = load_spec(path)
+def inspect_model(path: str | Path, options: ModelOptions = ModelOptions(), source: str = "<memory>") -> ModelInfo:
+    """Load, prepare (:func:`prepared_spec`) and check an MJCF; :class:`ModelError` for anything the
+    controller cannot handle."""
+    spec, prep = prepared_spec(path, options, source)
     m = _compile(spec, path)
     J = mujoco.mjtObj.mjOBJ_JOINT
     A = mujoco.mjtObj.mjOBJ_ACTUATOR
@@ -195,7 +186,9 @@ def inspect_model(path: str | Path) -> ModelInfo:
     else:
         q_home, home_source = m.qpos0.tolist(), "qpos0"
     bodies = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or f"body{b}" for b in range(1, m.nbody)]
-    return ModelInfo(Path(path).resolve(), joints, bodies, q_home, home_source)
+    keys = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_KEY, k): m.key_qpos[k].tolist() for k in range(m.nkey)}
+    keys.pop(None, None)
+    return ModelInfo(Path(path).resolve(), joints, bodies, q_home, home_source, options, prep, keys)
 
 
 def _force_interval(m: mujoco.MjModel, a: int, j: int) -> tuple[float, float]:
@@ -225,7 +218,8 @@ def prepare_raw(data: dict, source: str) -> tuple[dict, ModelInfo]:
     model = plant.get("model")
     if not isinstance(model, str) or not model:
         raise ConfigError(source, "plant.model", "expected the path of an MJCF file (or a packaged model name)")
-    info = inspect_model(resolve_model(model, source))
+    options = ModelOptions.of(plant.get("joints"), plant.get("hold", {}), plant.get("servos", "torque"), source)
+    info = inspect_model(resolve_model(model, source), options, source)
     out = copy.deepcopy(data)
     if "axes" not in out:
         out["axes"] = info.names
@@ -237,9 +231,21 @@ def prepare_raw(data: dict, source: str) -> tuple[dict, ModelInfo]:
         )
     sim = out.get("simulation")
     if isinstance(sim, dict):
+        if isinstance(out.get("reference"), dict) and "q0" not in sim:
+            sim["q0"] = task_start(out["reference"], info, source)  # IK at t = 0
         sim.setdefault("q0", info.q_home)
         sim.setdefault("qd0", 0.0)
     return out, info
+
+
+def scenario_task(sc: Scenario, t: np.ndarray | None = None) -> TaskSolution:
+    """The task reference of a loaded scenario as joint references on ``t`` (default: the run's grid)."""
+    return solve_task(sc, inspect_model(sc.plant.model, model_options(sc), sc.source), t)
+
+
+def model_options(sc: Scenario) -> ModelOptions:
+    """The scenario's ``plant.joints``, ``plant.hold`` and ``plant.servos``."""
+    return ModelOptions.of(sc.plant.joints, sc.plant.hold, sc.plant.servos, sc.source)
 
 
 def check_scenario_ranges(sc: Scenario, info: ModelInfo) -> None:
@@ -247,6 +253,12 @@ def check_scenario_ranges(sc: Scenario, info: ModelInfo) -> None:
     truth, nominal = sc.param_objects()
     _check_truth(truth, info, sc.source)
     _check_nominal(nominal, info, sc.source)
+    if sc.task_reference is not None:
+        solve_task(sc, info)  # IK over the horizon: an unreachable path is refused here; cached for the runs
+    built = build_specs(dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, model=str(info.path))), with_payload=False)
+    check = InertiaCheck.of(info.names, _compile(built.truth, info.path), _compile(built.nominal, info.path), sc.simulation.q0)
+    for line in check.warnings():
+        LOG.warning("%s: warning: %s", sc.source, line)
     for i, j in enumerate(info.joints):
         if j.range is None:
             continue
@@ -267,7 +279,7 @@ def check_scenario_ranges(sc: Scenario, info: ModelInfo) -> None:
         if bad.size:
             k = int(bad[0])
             raise ConfigError(sc.source, "plant.truth.payload.mass", f"must stay > 0, is {mass[k]:g} kg at t = {t[k]:g} s")
-    for i, (j, f) in enumerate(zip(info.joints, sc.reference_formulas(), strict=True)):
+    for i, (j, f) in enumerate(zip(info.joints, sc.reference_formulas(), strict=sc.task_reference is None)):
         if j.range is None:
             continue
         lo, hi = j.range
@@ -333,11 +345,11 @@ class MjcfPlantSpecs:
 
 def build_specs(sc: Scenario, with_payload: bool = True) -> MjcfPlantSpecs:
     """Truth and nominal :class:`mujoco.MjSpec` of an mjcf scenario (already checked at load)."""
-    info = inspect_model(sc.plant.model)
+    info = inspect_model(sc.plant.model, model_options(sc), sc.source)
     truth_cfg, nominal_cfg = sc.param_objects()
     extras = _check_truth(truth_cfg, info, sc.source)
     body_cfg = _check_nominal(nominal_cfg, info, sc.source)
-    truth = load_spec(info.path)
+    truth, _ = prepared_spec(info.path, info.options)
     _rebuild_motors(truth, info)
     for j in info.joints:
         e = extras.get(j.name, MjcfJointExtra())
@@ -397,9 +409,9 @@ def _rebuild_motors(spec: mujoco.MjSpec, info: ModelInfo) -> None:
 
 
 def _nominal_spec(info: ModelInfo, cfg: MjcfNominal, bodies: dict[str, MjcfBodyNominal]) -> mujoco.MjSpec:
-    spec = load_spec(info.path)
+    spec, _ = prepared_spec(info.path, info.options)
     m = _compile(spec, info.path)  # the inertials as compiled (from geoms where the file has none)
-    spec = load_spec(info.path)
+    spec, _ = prepared_spec(info.path, info.options)
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
     for b in range(1, m.nbody):
         name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b)

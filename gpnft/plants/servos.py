@@ -25,7 +25,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from ..mjcf_plant import ModelError
+from ..errors import ModelError
 
 _FIXED = int(mujoco.mjtGain.mjGAIN_FIXED)
 _AFFINE_GAIN = int(mujoco.mjtGain.mjGAIN_AFFINE)

@@ -19,6 +19,7 @@ from ..config.formula import Formula
 from ..controllers.base import Controller, StepInput
 from ..errors import ConfigError
 from ..plants.base import Plant
+from ..plants.mjcf import scenario_task
 from ..plants.sensors import Sensors
 
 CHECK_EVERY = 50  # steps between divergence checks (non-finite state, MuJoCo warnings)
@@ -75,6 +76,9 @@ class Rollout:
 
 def reference_arrays(scenario: Scenario, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """q_d, q_d', q_d'' on the time grid t, each (len(t), n)."""
+    if scenario.task_reference is not None:  # q_d from IK on the true kinematics (cached per grid)
+        jp = scenario_task(scenario, t).joints
+        return jp.q, jp.qd, jp.qdd
     fs = scenario.reference_formulas()
     return tuple(np.stack([f.derivative(t, o) for f in fs], axis=1) for o in range(3))
 

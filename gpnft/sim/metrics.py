@@ -7,6 +7,7 @@ import numpy as np
 from ..versions import versions
 from .bound import LAW_25, bound_check
 from .loop import Rollout
+from .task import format_task, task_metrics
 
 
 def convergence_time(t: np.ndarray, err: np.ndarray, threshold: float) -> float | None:
@@ -81,6 +82,9 @@ def _compute_metrics(ro: Rollout) -> dict:
         "realtime_factor": float(ro.steps * dt / ro.wall_s) if ro.wall_s > 0 else None,
         "versions": versions(),
     }
+    task = task_metrics(ro)
+    if task is not None:
+        out["task"] = task
     if ro.controller_params.get("law") == LAW_25:  # the fixed-time bound applies to law (25) only
         out["bound"] = bound_check(out, sc.controllers.nfttsm, sc.n)
     return out
@@ -122,6 +126,8 @@ def format_table(metrics: dict) -> str:
             band = "" if a["d_in_2sigma"] is None else f", {100 * a['d_in_2sigma']:.1f}% of steps inside +/-2 sigma"
             lines.append(f"{'':<6}estimate of d: RMSE {a['d_rmse']:.4g} ({_fmt_ratio(a['d_rmse_ratio'])} of RMS d){band}")
     lines.append(f"|e(T)| = {metrics['e_ss_norm']:.4g}, |e'(T)| = {metrics['ev_ss_norm']:.4g}")
+    if "task" in metrics:
+        lines.append(format_task(metrics["task"]))
     b = metrics.get("bound")
     if b:
         said = {True: "max Tp within it", False: "max Tp NOT within it", None: "undetermined (run shorter than T_max)"}
@@ -161,4 +167,23 @@ def markdown_table(all_metrics: list[dict]) -> str:
         f"Tp / Tv: last time |δ1| > {_fmt_list(th['position'])} / |δ2| > {_fmt_list(th['velocity'])}; "
         "e_ss, ev_ss: |δ1|, |δ2| at the end; chattering: RMS of u minus its 20 ms moving average over the second half."
     )
+    tasks = [m for m in all_metrics if "task" in m]
+    if tasks:
+        ts = tasks[0]["task"]
+        lines += [
+            "",
+            f"Task space (frame '{ts['frame']}', forward kinematics of each run's q; maxima over t >= {ts['settle_time']:g} s):",
+            "",
+            "| controller | position error max (mm) | position IAE (m s) | orientation error max (rad) "
+            "| orientation IAE (rad s) |",
+            "|---|---|---|---|---|",
+        ]
+        for m in tasks:
+            t = m["task"]
+            pmax = "n/a" if t["position_max"] is None else f"{t['position_max'] * 1e3:.4g}"
+            omax = t.get("orientation_max")
+            lines.append(
+                f"| {m['controller']} | {pmax} | {t['position_IAE']:.4g} | {'n/a' if omax is None else f'{omax:.3g}'} | "
+                f"{t.get('orientation_IAE', float('nan')):.4g} |"
+            )
     return "\n".join(lines)
