@@ -193,10 +193,13 @@ FLOATING = '<worldbody><body name="float"><freejoint name="base"/><geom size="0.
 LOCK = '<equality><joint name="lock" joint1="j1" joint2="j2"/></equality>'
 IDS = ["ball", "free", "no-motor", "two-motors", "position", "velocity", "tendon", "equality"]
 
+# (model parts, plant fields, message): joints without an actuator are held unless plant.joints names
+# them, servos become torque motors unless plant.servos: refuse (tests/test_servos.py, test_held.py)
 REFUSALS = [
     (
         dict(joint2='<joint name="j2" type="ball"/>', actuators=""),
-        "joint 'j2': ball joints are not supported (gpnft controls hinge and slide joints only)",
+        {"joints": ["j1", "j2"]},
+        "plant.joints: no hinge or slide joint 'j2' (allowed: j1)",
     ),
     (
         dict(
@@ -204,25 +207,28 @@ REFUSALS = [
             actuators="",
             extra='<worldbody><body name="float"><freejoint name="base"/><geom size="0.1"/></body></worldbody>',
         ),
-        "joint 'base': free joints are not supported (gpnft controls hinge and slide joints only)",
+        {},
+        "joint 'base': free joints (a floating base or a loose body) are not supported; fix the base",
     ),
     (
         dict(joint2=HINGE2, actuators=""),
+        {"joints": ["j1", "j2"]},
         "joint 'j2': has no actuator (every hinge/slide joint must be driven by exactly one motor)",
     ),
     (
         dict(joint2=HINGE2, actuators='<motor name="m2" joint="j2"/><motor name="m3" joint="j2"/>'),
+        {},
         "joint 'j2': is driven by 2 actuators ('m2', 'm3'); exactly one motor per joint is supported",
     ),
     (
         dict(joint2=HINGE2, actuators='<position name="servo" joint="j2" kp="10"/>'),
-        "actuator 'servo': is not a motor (position/velocity servos, filters and general actuators with gain or "
-        "bias terms are not supported; use <motor>)",
+        {"servos": "refuse"},
+        "actuator 'servo': is a position servo (kp 10, kv 0), not a torque motor (plant.servos: torque converts it to one)",
     ),
     (
         dict(joint2=HINGE2, actuators='<velocity name="vel" joint="j2" kv="1"/>'),
-        "actuator 'vel': is not a motor (position/velocity servos, filters and general actuators with gain or "
-        "bias terms are not supported; use <motor>)",
+        {"servos": "refuse"},
+        "actuator 'vel': is a velocity servo (kv 1), not a torque motor (plant.servos: torque converts it to one)",
     ),
     (
         dict(
@@ -230,6 +236,7 @@ REFUSALS = [
             actuators='<motor name="m2" joint="j2"/>',
             extra='<tendon><fixed name="couple"><joint joint="j1" coef="1"/><joint joint="j2" coef="-1"/></fixed></tendon>',
         ),
+        {},
         "tendon 'couple': tendons are not supported (they couple joints)",
     ),
     (
@@ -238,18 +245,19 @@ REFUSALS = [
             actuators='<motor name="m2" joint="j2"/>',
             extra='<equality><joint name="lock" joint1="j1" joint2="j2"/></equality>',
         ),
+        {},
         "equality 'lock': equality constraints are not supported (the controlled joints must be independent)",
     ),
 ]
 
 
 @pytest.mark.parametrize(
-    "parts,message", REFUSALS, ids=["ball", "free", "no-motor", "two-motors", "position", "velocity", "tendon", "equality"]
+    "parts,plant,message", REFUSALS, ids=["ball", "free", "no-motor", "two-motors", "position", "velocity", "tendon", "equality"]
 )
-def test_refusals_name_the_element(tmp_path, parts, message):
+def test_refusals_name_the_element(tmp_path, parts, plant, message):
     model = tmp_path / "bad.xml"
     model.write_text(BASE.format(**{"extra": "", **parts}))
-    cfg = write_config(tmp_path, scalar_config("bad.xml"))
+    cfg = write_config(tmp_path, scalar_config("bad.xml", **{f"plant.{k}": v for k, v in plant.items()}))
     with pytest.raises(GpnftError) as exc:
         load_scenario(cfg)
     assert str(exc.value) == f"{model.resolve()}: {message}"

@@ -13,6 +13,7 @@ import numpy as np
 from ..config import Scenario, TaskReference
 from ..config.convert import build
 from ..config.formula import Formula
+from ..config.rules import check_task_reference
 from ..errors import ConfigError
 from .cartesian import (
     Frame,
@@ -109,6 +110,7 @@ def _frame(m: mujoco.MjModel, task: TaskReference, source: str) -> Frame:
 def task_start(raw: dict, info, source: str) -> list[float]:
     """q0 by IK at t = 0 (from the posture) for a raw ``reference`` mapping, for the loader."""
     task = build(TaskReference, raw, source, "reference")
+    check_task_reference(task, "mjcf", source)
     m = _model(info)
     frame = _frame(m, task, source)
     posture = _posture(task, info, source)
