@@ -59,9 +59,7 @@ def load_spec(path: str | Path) -> mujoco.MjSpec:
         raise ModelError(path, "<mujoco>", f"cannot load: {_first_line(exc)}") from None
 
 
-def prepared_spec(
-    path: str | Path, options: ModelOptions, source: str = "<memory>"
-) -> tuple[mujoco.MjSpec, Preparation]:
+def prepared_spec(path: str | Path, options: ModelOptions, source: str = "<memory>") -> tuple[mujoco.MjSpec, Preparation]:
     """The file's spec with its controlled joints selected, the others held and its servos converted."""
     spec = load_spec(path)
     return spec, prepare(spec, path, options, source)
