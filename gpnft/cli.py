@@ -628,6 +628,7 @@ def schema(
 
     from .config.schema import scenario_schema
     from .files import check_output_file, write_text
+    from .plants import kinds  # noqa: F401 - registers the plant kinds the schema lists
 
     text = json.dumps(scenario_schema(), indent=2) + "\n"
     if out is None:

@@ -29,6 +29,7 @@ from .loading import parse_scenario, read_raw, set_override
 from .scenarios import models_dir
 from .sections import (
     GP_FEATURES,
+    PLANT_SECTIONS,
     ANFTSMConfig,
     ArmParams,
     ChaserParams,
@@ -50,6 +51,7 @@ from .sections import (
     SensorsConfig,
     SimulationConfig,
     TaskReference,
+    register_plant_sections,
 )
 
 __all__ = [
@@ -59,5 +61,5 @@ __all__ = [
     "ChaserParams", "CollectConfig", "ControllersConfig", "ESONTSMConfig", "GPConfig", "MetricsConfig",
     "MjcfBodyNominal", "MjcfJointExtra", "MjcfNominal", "MjcfPayload", "MjcfTruth", "MonteCarloConfig",
     "NFTTSMConfig", "PIDConfig", "PlantConfig", "Scenario", "SensorsConfig", "SimulationConfig",
-    "TaskReference",
+    "TaskReference", "PLANT_SECTIONS", "register_plant_sections",
 ]  # fmt: skip

@@ -18,7 +18,7 @@ from . import scenarios
 from .convert import broadcast, build, show
 from .formula import Formula, FormulaError
 from .rules import AXIS_NAME, check_baselines, check_horizon, check_nfttsm, check_sensors, check_task_reference
-from .sections import GP_FEATURES, Scenario
+from .sections import GP_FEATURES, PLANT_SECTIONS, Scenario
 
 
 def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
@@ -26,6 +26,8 @@ def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
     :class:`Scenario`, with every rule checked that needs no plant model."""
     data = _broadcast_formulas(data)
     sc = build(Scenario, data, source, "")
+    if sc.plant.kind not in PLANT_SECTIONS:
+        raise ConfigError(source, "plant.kind", f"got {show(sc.plant.kind)}, allowed: {', '.join(map(repr, PLANT_SECTIONS))}")
     n = sc.n
     if n < 1:
         raise ConfigError(source, "axes", "expected at least one axis name")

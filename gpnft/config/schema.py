@@ -114,6 +114,11 @@ def scenario_schema() -> dict:
     defs = body.pop("$defs", {})
     if "$ref" not in body:
         defs["Scenario"] = body
+    kind = defs.get("PlantConfig", {}).get("properties", {}).get("kind")
+    if kind is not None and config.PLANT_SECTIONS:  # the plant kinds as gpnft/plants/kinds.py declares them
+        kind.pop("type", None)
+        kind["enum"] = list(config.PLANT_SECTIONS)
+        kind["description"] = "; ".join(f"{k}: {d}" for k, (_, _, d) in config.PLANT_SECTIONS.items())
     for cls_name, fields in LOADER_FILLED.items():
         d = defs.get(cls_name, {})
         if "required" in d:

@@ -7,7 +7,7 @@ a YAML mapping and checks the rules that need no model, the plants layer the one
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 from .checks import (
     DT_RANGE,
@@ -115,9 +115,19 @@ class MjcfNominal:
     keep_armature: bool = True
 
 
+# the plant kinds' sections, declared once in gpnft/plants/kinds.py (which registers them here):
+# kind -> (plant.truth class, plant.nominal class, one-line description)
+PLANT_SECTIONS: dict[str, tuple[type, type, str]] = {}
+
+
+def register_plant_sections(kind: str, truth: type, nominal: type, description: str) -> None:
+    """Declare a plant kind's ``plant.truth`` and ``plant.nominal`` sections (gpnft/plants/kinds.py)."""
+    PLANT_SECTIONS[kind] = (truth, nominal, description)
+
+
 @dataclass(frozen=True)
 class PlantConfig:
-    kind: Literal["two_link_arm", "cw_chaser", "mjcf"]
+    kind: str  # one of PLANT_SECTIONS (gpnft/plants/kinds.py)
     model: str
     truth: dict = field(default_factory=dict)
     nominal: dict = field(default_factory=dict)
@@ -353,16 +363,11 @@ class Scenario:
         """Control steps over the horizon: round(simulation.duration / simulation.dt)."""
         return int(round(self.simulation.duration / self.simulation.dt))
 
-    def param_objects(self) -> tuple[ArmParams | ChaserParams | MjcfTruth, ArmParams | ChaserParams | MjcfNominal]:
-        if self.plant.kind == "mjcf":
-            return (
-                build(MjcfTruth, self.plant.truth, self.source, "plant.truth"),
-                build(MjcfNominal, self.plant.nominal, self.source, "plant.nominal"),
-            )
-        cls = ArmParams if self.plant.kind == "two_link_arm" else ChaserParams
-        return (
-            build(cls, self.plant.truth, self.source, "plant.truth"),
-            build(cls, self.plant.nominal, self.source, "plant.nominal"),
+    def param_objects(self) -> tuple[Any, Any]:
+        """``plant.truth`` and ``plant.nominal`` built as the sections their plant kind declares."""
+        truth, nominal, _ = PLANT_SECTIONS[self.plant.kind]
+        return build(truth, self.plant.truth, self.source, "plant.truth"), build(
+            nominal, self.plant.nominal, self.source, "plant.nominal"
         )
 
     def axis_names(self, i: int) -> dict[str, float]:

@@ -10,17 +10,15 @@ MuJoCo on the nominal model; the Clohessy-Wiltshire terms of the chaser are adde
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from ..config import ArmParams, ChaserParams, Scenario, models_dir
-from ..config.formula import Formula
+from ..config import Scenario
 from ..errors import ConfigError
-from .payload import DEFAULT_RADIUS, add_payload, unit_inertia
+from .benchmarks import PAYLOAD_RADIUS, CWTerms, arm_spec, chaser_spec  # noqa: F401 - re-exported
+from .kinds import PLANT_KINDS
 
-PAYLOAD_RADIUS = DEFAULT_RADIUS  # m, sphere carried at the arm's tip
 MUJOCO_LOG = logging.getLogger("gpnft.mujoco")
 
 
@@ -41,7 +39,6 @@ def route_mujoco_warnings() -> None:
 
 
 route_mujoco_warnings()
-_INERTIA_RATIO_AXIAL = 0.01  # inertia about a link's own axis, as a fraction of m l^2 / 4
 
 
 def _limit_actuators(spec: mujoco.MjSpec, limits: list[float] | None) -> None:
@@ -51,49 +48,6 @@ def _limit_actuators(spec: mujoco.MjSpec, limits: list[float] | None) -> None:
         else:
             act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
             act.ctrlrange = [-limits[i], limits[i]]
-
-
-def _set_link(spec: mujoco.MjSpec, index: int, mass: float, length: float) -> None:
-    body = spec.body(f"link{index}")
-    inertia = mass * length**2 / 4.0
-    body.mass = mass
-    body.ipos = [length / 2.0, 0.0, 0.0]
-    body.inertia = [_INERTIA_RATIO_AXIAL * inertia, inertia, inertia]
-    spec.geom(f"link{index}_geom").fromto = [0.0, 0.0, 0.0, length, 0.0, 0.0]
-
-
-def arm_spec(params: ArmParams, payload_mass: float | None = None) -> mujoco.MjSpec:
-    """The two-link arm's spec with the given parameters (and an optional tip payload body)."""
-    spec = mujoco.MjSpec.from_file(str(models_dir() / "two_link_arm.xml"))
-    _set_link(spec, 1, params.m1, params.l1)
-    _set_link(spec, 2, params.m2, params.l2)
-    spec.body("link2").pos = [params.l1, 0.0, 0.0]
-    spec.site("tip").pos = [params.l2, 0.0, 0.0]
-    spec.option.gravity = [0.0, 0.0, -params.gravity]
-    if payload_mass is not None:
-        add_payload(spec.body("link2"), [params.l2, 0.0, 0.0], payload_mass, PAYLOAD_RADIUS)
-    return spec
-
-
-def chaser_spec(params: ChaserParams) -> mujoco.MjSpec:
-    spec = mujoco.MjSpec.from_file(str(models_dir() / "chaser.xml"))
-    spec.body("chaser").mass = params.mass
-    return spec
-
-
-@dataclass(frozen=True)
-class CWTerms:
-    """Clohessy-Wiltshire generalised forces C e' + g = Cm e' + Gm e (N), shape (3, 3) each."""
-
-    Cm: np.ndarray
-    Gm: np.ndarray
-
-    @classmethod
-    def of(cls, p: ChaserParams) -> CWTerms:
-        n0 = p.n0
-        Cm = p.mass * np.array([[0.0, -2 * n0, 0.0], [2 * n0, 0.0, 0.0], [0.0, 0.0, 0.0]])
-        Gm = p.mass * np.diag([-3 * n0**2, 0.0, n0**2])
-        return cls(Cm, Gm)
 
 
 class NominalModel:
@@ -170,39 +124,17 @@ class Plant:
     """The true MuJoCo plant of a scenario, with its nominal model beside it."""
 
     def __init__(self, scenario: Scenario, with_payload: bool = True):
-        true_p, nom_p = scenario.param_objects()
         kind = scenario.plant.kind
-        payload = scenario.plant.payload_mass if with_payload else None
-        self.payload_formula = payload
-        self.payload_unit_inertia = unit_inertia(PAYLOAD_RADIUS)  # kg m^2 per kg of payload
-        nominal_passive = {}
-        self.preparation: list[str] = []  # mjcf: servo conversions and held joints, one line each
-        if kind == "mjcf":
-            from .mjcf import FRICTION_VELOCITY, build_specs
-
-            built = build_specs(scenario, with_payload)
-            spec, nom_spec = built.truth, built.nominal
-            self.payload_formula = payload = built.payload_mass
-            self.payload_unit_inertia = built.payload_unit_inertia
-            self.preparation = built.info.prep.lines()
-            self.cw = self.cw_nominal = None
-            nominal_passive = {
-                "damping": built.nominal_damping,
-                "frictionloss": built.nominal_frictionloss,
-                "friction_velocity": FRICTION_VELOCITY,
-            }
-        elif kind == "two_link_arm":
-            initial_payload = None
-            if payload is not None:
-                initial_payload = float(Formula(payload)(np.zeros(1))[0])
-            spec, nom_spec = arm_spec(true_p, initial_payload), arm_spec(nom_p)
-            self.cw = self.cw_nominal = None
-        else:
-            spec, nom_spec = chaser_spec(true_p), chaser_spec(nom_p)
-            self.cw, self.cw_nominal = CWTerms.of(true_p), CWTerms.of(nom_p)
+        built = PLANT_KINDS[kind].build(scenario, with_payload)
+        spec, nom_spec = built.truth, built.nominal
+        self.payload_formula = payload = built.payload_formula
+        self.payload_unit_inertia = built.payload_unit_inertia  # kg m^2 per kg of payload
+        self.preparation: list[str] = built.preparation  # mjcf: servo conversions and held joints, one line each
+        self.cw, self.cw_nominal = built.cw, built.cw_nominal
+        nominal_passive = built.nominal_passive
         for s in (spec, nom_spec):
             s.option.timestep = scenario.simulation.dt
-        if kind != "mjcf" or scenario.plant.actuator_limit is not None:  # mjcf: null = the model's limits
+        if not built.own_limits or scenario.plant.actuator_limit is not None:  # own limits: null = the model's
             _limit_actuators(spec, scenario.plant.actuator_limit)
         self.spec = spec
         self.model = _compile(spec, scenario.source, "plant.truth")
@@ -212,7 +144,7 @@ class Plant:
         if self.n != scenario.n:
             raise ConfigError(scenario.source, "axes", f"the model has {self.n} DoF, got {scenario.n} axis names")
         self.kind = kind
-        self.chaser_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "chaser") if kind == "cw_chaser" else -1
+        self.chaser_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, built.cw_body) if self.cw is not None else -1
         self.payload_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "payload") if payload is not None else -1
         lo = self.model.actuator_ctrlrange[:, 0].copy()
         hi = self.model.actuator_ctrlrange[:, 1].copy()

@@ -13,6 +13,7 @@ import mujoco
 from ..config import Scenario
 from .base import Plant
 from .inertia import InertiaCheck
+from .kinds import PLANT_KINDS
 
 
 def _v(x) -> str:
@@ -38,7 +39,7 @@ def describe(sc: Scenario) -> str:
         f"# {sc.name}: truth vs nominal",
         "",
         f"- config: {sc.source}",
-        f"- plant: {sc.plant.kind}, model {sc.plant.model}",
+        f"- plant: {sc.plant.kind} ({PLANT_KINDS[sc.plant.kind].description}), model {sc.plant.model}",
         f"- {plant.n} controlled DoF: {', '.join(sc.axes)}",
         f"- gravity {_v(t.opt.gravity)} m/s^2, time step {t.opt.timestep:g} s, contacts {'on' if contacts else 'off'}",
         "",
