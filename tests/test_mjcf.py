@@ -440,10 +440,12 @@ def test_describe_shows_truth_beside_nominal(tmp_path):
     assert "contacts off" in text
 
 
-def test_gymnasium_assets_with_unactuated_dofs_are_refused(tmp_path):
+def test_gymnasium_assets_with_unactuated_dofs_hold_them(tmp_path):
     gym = pytest.importorskip("gymnasium")
     assets = Path(gym.__file__).parent / "envs" / "mujoco" / "assets"
-    cfg = write_config(tmp_path, scalar_config(str(assets / "reacher.xml")))
+    sc = load_scenario(write_config(tmp_path, scalar_config(str(assets / "reacher.xml"))))
+    assert sc.n == 2 and "target_x" not in sc.axes  # the unactuated target slides are held at q0
+    cfg = write_config(tmp_path, scalar_config(str(assets / "reacher.xml"), **{"plant.joints": [*sc.axes, "target_x"]}))
     with pytest.raises(GpnftError, match=r"reacher.xml: joint 'target_x': has no actuator"):
         load_scenario(cfg)
 
