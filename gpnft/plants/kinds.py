@@ -115,5 +115,14 @@ PLANT_KINDS: dict[str, PlantKind] = {
         ),
     )
 }
-for _k in PLANT_KINDS.values():
-    register_plant_sections(_k.name, _k.truth, _k.nominal, _k.description)
+
+
+def register(kind: PlantKind) -> PlantKind:
+    """Declare a plant kind: loading, the schema, :class:`~gpnft.plants.base.Plant` and describe see it."""
+    PLANT_KINDS[kind.name] = kind
+    register_plant_sections(kind.name, kind.truth, kind.nominal, kind.description)
+    return kind
+
+
+for _k in list(PLANT_KINDS.values()):
+    register(_k)
