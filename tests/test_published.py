@@ -107,3 +107,23 @@ def test_circle_reference_start_by_ik_and_task_metrics_by_forward_kinematics():
 def test_task_reference_refusals(override, message):
     with pytest.raises(ConfigError, match=message):
         load_scenario(CONFIGS / "arm7_circle.yaml", [override, "simulation.duration=0.5"])
+
+
+def test_recording_draws_target_and_actual_paths_and_the_task_error(tmp_path):
+    from test_recording import read
+
+    from gpnft.recording import write_recording
+    from gpnft.sim.metrics import markdown_table
+    from gpnft.sim.runner import make_controller, run_controller
+
+    sc = load_scenario(CONFIGS / "arm7_circle.yaml", ["simulation.duration=0.2"])
+    plant = Plant(sc)
+    res = [run_controller(sc, make_controller(c, sc), plant=plant) for c in ("nfttsm", "pid")]
+    table = markdown_table([r.metrics for r in res])
+    assert "| nfttsm | n/a |" in table  # the task-space table (its maxima need t >= 2 s)
+    path = write_recording(tmp_path / "c.rrd", [r.rollout for r in res], plant.model, table)
+    rows, static, *_ = read(path)
+    assert {"/world/task_target", "/world/nfttsm/task_path", "/world/pid/task_path"} <= static
+    for c in ("nfttsm", "pid"):
+        assert rows[f"/task/error/position_m/{c}"] == res[0].rollout.steps
+        assert rows[f"/task/error/orientation_rad/{c}"] == res[0].rollout.steps
