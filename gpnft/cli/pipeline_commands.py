@@ -13,6 +13,7 @@ from .core import (
     _MODEL_HELP,
     _SPAWN_HELP,
     CONFIG_HELP,
+    _announce,
     _check_int,
     _fail,
     _live_target,
@@ -46,6 +47,7 @@ def run(
 
     try:
         sc = _load(config, set_, duration, dt)
+        _announce(sc)
         check_output_dir(out)
         plant = api.build_plant(sc)
         live = _live_target(connect, spawn)
@@ -91,6 +93,7 @@ def collect(
 
     try:
         sc = _load(config, set_)
+        _announce(sc)
         strategy = strategy or sc.collect.strategy
         if strategy not in ("rollout", "uniform"):
             _fail(f"--strategy: got '{strategy}', allowed: rollout, uniform")
@@ -186,6 +189,7 @@ def compare(
 
     try:
         sc = _load(config, set_, duration)
+        _announce(sc)
         check_output_dir(out)
         if controllers:
             names = [c.strip() for c in controllers.split(",") if c.strip()]
