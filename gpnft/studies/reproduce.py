@@ -349,7 +349,7 @@ def _tp_text(m: dict, axes: list[str]) -> str:
 
 
 def deviations(results: dict[str, dict[str, dict]], scenarios: dict[str, Scenario]) -> str:
-    """The report's "Deviations" section; every number comes from this run's metrics or from the scenarios' configs."""
+    """The report's "Deviations" section; every number comes from this run's metrics or from the scenario files."""
     import numpy as np
 
     rdv_sc, arm_sc = scenarios["rendezvous"], scenarios["arm"]
