@@ -615,9 +615,10 @@ def schema(
     import json
 
     from .config.schema import scenario_schema
+    from .controllers.registry import annotate_schema
     from .files import check_output_file, write_text
 
-    text = json.dumps(scenario_schema(), indent=2) + "\n"
+    text = json.dumps(annotate_schema(scenario_schema()), indent=2) + "\n"
     if out is None:
         typer.echo(text, nl=False)
         return

@@ -128,9 +128,13 @@ def test_every_section_and_field_is_in_the_schema():
 
 
 def test_cli_writes_the_schema(tmp_path):
+    from gpnft.controllers.registry import annotate_schema
+
     out = tmp_path / "gpnft.config.schema.json"
     r = CliRunner().invoke(app, ["schema", "-o", str(out)])
     assert r.exit_code == 0 and r.output == f"wrote {out}\n"
-    assert json.loads(out.read_text()) == scenario_schema()
+    assert json.loads(out.read_text()) == annotate_schema(scenario_schema())
     r = CliRunner().invoke(app, ["schema"])
-    assert json.loads(r.output) == scenario_schema()
+    assert json.loads(r.output) == annotate_schema(scenario_schema())
+    combo = json.loads(r.output)["definitions"]["CombinationConfig"]["properties"]
+    assert combo["law"]["enum"] == ["nfttsm", "ntsm41", "anftsm", "pid"] and "gp+eso" in combo["estimator"]["enum"]

@@ -204,6 +204,18 @@ def markdown_table() -> str:
     return "\n".join(lines)
 
 
+def annotate_schema(schema: dict) -> dict:
+    """The scenario JSON Schema (gpnft.config.schema) with the registry's names: the laws and estimators
+    a ``controllers.combinations`` entry may take (the config layer, below this one, cannot list them)."""
+    for name, d in schema.get("definitions", {}).items():
+        if name.split(".")[0] == "CombinationConfig":
+            props = d.get("properties", {})
+            for field_name, names_ in (("law", list(LAWS)), ("estimator", list(ESTIMATORS))):
+                if field_name in props:
+                    props[field_name] = {"title": field_name, "enum": names_}
+    return schema
+
+
 def help_text() -> str:
     return ", ".join(CONTROLLERS) + " (or a controllers.combinations entry of the config)"
 
