@@ -87,3 +87,8 @@ def test_gp_combinations_need_a_model_and_eso_ones_their_section(arm):
     assert registry.missing_section(registry.lookup("eso-nfttsm"), sc) is None
     with pytest.raises(gpnft.GpnftError, match="controllers.anftsm is not configured"):
         gpnft.make_controller("anftsm", sc)
+
+
+def test_the_docs_table_is_the_registry():
+    """docs/controllers.md shows registry.markdown_table() verbatim (regenerate it when a controller is added)."""
+    assert registry.markdown_table() in (ROOT / "docs" / "controllers.md").read_text(encoding="utf-8")
