@@ -491,6 +491,9 @@ def front(
     model: Path | None = typer.Option(None, "--model", "-m", help=_MODEL_HELP),
     set_: list[str] = typer.Option([], "--set", help="Fixed overrides for every run"),
     jobs: int = typer.Option(2, "--jobs", "-j", help="Parallel processes"),
+    max_chatter: float | None = typer.Option(
+        None, "--max-chatter", help="Disqualify runs whose high-frequency torque RMS exceeds this (N m or N) on any axis"
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q"),
 ) -> None:
     """Effort-matched fronts: IAE against peak |u| and ∫u² dt as each controller's gain knob is scaled."""
@@ -504,6 +507,8 @@ def front(
 
     try:
         _check_int("--jobs", jobs, 1, 256)
+        if max_chatter is not None and not 0 < max_chatter < float("inf"):
+            raise GpnftError(f"--max-chatter: expected a positive number (N m or N), got {max_chatter:g}")
         sc = _load(config, set_)
         check_output_dir(out)
         names = [c.strip() for c in controllers.split(",") if c.strip()]
@@ -518,7 +523,7 @@ def front(
             results = run_tasks(tasks, jobs, progress=bar)
         finally:
             bar.close()
-        rows = summarise(points, results)
+        rows = summarise(points, results, max_chatter)
         command = "gpnft front " + " ".join(shlex.quote(a) for a in sys.argv[2:])
         write_text(out / "front.csv", front_csv(rows, list(sc.axes)))
         write_text(out / "front.md", front_markdown(sc, rows, command))

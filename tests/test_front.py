@@ -70,3 +70,20 @@ def test_front_bad_scale_is_one_line(tmp_path, arm_path):
     assert res.exit_code == 2
     assert res.output.strip() == "error: --scales: expected comma-separated positive numbers, got '1,-2'"
     assert not (tmp_path / "f").exists()
+
+
+def test_a_chattering_point_is_disqualified_from_the_front():
+    from gpnft.studies.front import summarise
+
+    metrics = {
+        "status": "ok",
+        "e_ss_norm": 0.0,
+        "axes": {"j1": {"IAE": 1.0, "max_abs_u": 10.0, "effort_u2": 1.0, "e_ss": 0.0, "Tp": 0.1, "chattering": 2.0}},
+    }
+    quiet = {**metrics, "axes": {"j1": {**metrics["axes"]["j1"], "IAE": 2.0, "chattering": 0.5}}}
+    pts = [{"controller": "a", "knob": "k", "scale": s, "overrides": []} for s in (1.0, 2.0)]
+    res = [{"metrics": metrics, "error": None}, {"metrics": quiet, "error": None}]
+    rows = summarise(pts, res, max_chatter=1.0)
+    assert [r["disqualified"] for r in rows] == [True, False]
+    assert iae_at(rows, "a", "peak_u", 10.0) == 2.0  # only the quiet point is on the front
+    assert iae_at(summarise(pts, res), "a", "peak_u", 10.0) == 1.0  # no limit: the lower IAE counts

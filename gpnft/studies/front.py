@@ -103,8 +103,14 @@ def front_tasks(
 PER_AXIS = ("IAE", "max_abs_u", "effort_u2", "e_ss", "Tp", "chattering")
 
 
-def summarise(points: list[dict], results: list[dict]) -> list[dict]:
-    """One row per run: the point, IAE (sum over axes), peak |u|, ∫u² dt (sum), |e(T)|, status."""
+def summarise(points: list[dict], results: list[dict], max_chatter: float | None = None) -> list[dict]:
+    """One row per run: the point, IAE (sum over axes), peak |u|, ∫u² dt (sum), |e(T)|, the largest
+    high-frequency torque RMS over the axes (``chatter``: u minus its 20 ms moving average, second
+    half of the run, gpnft/sim/metrics.py), status.
+
+    With ``max_chatter`` (N m or N), a run whose ``chatter`` exceeds it is ``disqualified``: it stays in
+    the tables but not on the fronts, so a low IAE bought with chattering torque does not count.
+    """
     rows = []
     for p, r in zip(points, results, strict=True):
         m = r["metrics"]
@@ -118,6 +124,7 @@ def summarise(points: list[dict], results: list[dict]) -> list[dict]:
                 e_T=m["e_ss_norm"],
                 e_T_max_axis=max(a["e_ss"] for a in ax),
                 chatter=max(a["chattering"] for a in ax),
+                disqualified=max_chatter is not None and max(a["chattering"] for a in ax) > max_chatter,
                 per_axis={k: {c: a[c] for c in PER_AXIS} for k, a in m["axes"].items()},
                 bound=m.get("bound"),
             )
@@ -126,27 +133,24 @@ def summarise(points: list[dict], results: list[dict]) -> list[dict]:
 
 
 def _ok(r: dict) -> bool:
-    return r["status"] == "ok" and "IAE" in r
+    return r["status"] == "ok" and "IAE" in r and not r.get("disqualified", False)
 
 
 def front_csv(rows: list[dict], axes: list[str]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    per = [f"{c}[{a}]" for a in axes for c in ("IAE", "max_abs_u", "effort_u2", "e_ss", "Tp")]
-    w.writerow(["controller", "knob", "scale", "IAE_sum", "peak_abs_u", "u2_sum", "e_T_norm", *per, "Tp_le_T_max", "status"])
+    per = [f"{c}[{a}]" for a in axes for c in PER_AXIS]
+    head = ["controller", "knob", "scale", "IAE_sum", "peak_abs_u", "u2_sum", "e_T_norm", *per, "Tp_le_T_max"]
+    w.writerow([*head, "chatter_max", "disqualified", "status"])
     for r in rows:
         if "IAE" not in r:
-            w.writerow([r["controller"], r["knob"], f"{r['scale']:g}", *([""] * (4 + len(per) + 1)), r["status"]])
+            w.writerow([r["controller"], r["knob"], f"{r['scale']:g}", *([""] * (4 + len(per) + 3)), r["status"]])
             continue
-        cells = [
-            "" if r["per_axis"][a][c] is None else f"{r['per_axis'][a][c]:.6g}"
-            for a in axes
-            for c in ("IAE", "max_abs_u", "effort_u2", "e_ss", "Tp")
-        ]
+        cells = ["" if r["per_axis"][a][c] is None else f"{r['per_axis'][a][c]:.6g}" for a in axes for c in PER_AXIS]
         b = "" if r["bound"] is None else verdict(r["bound"]["within"])
         w.writerow(
             [r["controller"], r["knob"], f"{r['scale']:g}", f"{r['IAE']:.6g}", f"{r['peak_u']:.6g}", f"{r['u2']:.6g}"]
-            + [f"{r['e_T']:.6g}", *cells, b, r["status"]]
+            + [f"{r['e_T']:.6g}", *cells, b, f"{r['chatter']:.6g}", "yes" if r["disqualified"] else "", r["status"]]
         )
     return buf.getvalue()
 
@@ -210,17 +214,21 @@ def front_markdown(sc: Scenario, rows: list[dict], command: str) -> str:
         f"Knob scaled per controller: {knobs} (gpnft/studies/front.py). IAE summed over the axes; peak abs u the",
         "largest |u| on any axis; ∫u² dt summed over the axes; |e(T)| the norm of the final position error.",
         "",
-        "| controller | knob | scale | IAE | peak abs u | ∫u² dt | abs e(T) | Tp <= T_max | status |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "Chattering: the largest RMS over the axes of u minus its 20 ms moving average (second half of the run);",
+        "a disqualified point (chattering above --max-chatter) is listed but left out of the fronts.",
+        "",
+        "| controller | knob | scale | IAE | peak abs u | ∫u² dt | abs e(T) | chattering | Tp <= T_max | status |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         if "IAE" not in r:
-            lines.append(f"| {r['controller']} | {r['knob']} | {r['scale']:g} | | | | | | {r['status']} |")
+            lines.append(f"| {r['controller']} | {r['knob']} | {r['scale']:g} | | | | | | | {r['status']} |")
             continue
         b = "" if r["bound"] is None else verdict(r["bound"]["within"])
+        st = "disqualified (chattering)" if r["disqualified"] else r["status"][:60]
         lines.append(
             f"| {r['controller']} | {r['knob']} | {r['scale']:g} | {r['IAE']:.4g} | {r['peak_u']:.4g} | "
-            f"{r['u2']:.4g} | {r['e_T']:.3g} | {b} | {r['status'][:60]} |"
+            f"{r['u2']:.4g} | {r['e_T']:.3g} | {r['chatter']:.3g} | {b} | {st} |"
         )
     for key in ("peak_u", "u2"):
         lv = effort_levels(rows, key)
