@@ -70,8 +70,10 @@ def study(
 ) -> list[dict]:
     """Train the missing per-level GPs (``jobs`` in parallel; with ``train`` False, skip those
     levels' GP-NFTTSM rows instead), then run every closed loop."""
+    from ..controllers.registry import needs_model
+
     base = list(base or [])
-    if "gp-nfttsm" in controllers and train:
+    if any(needs_model(c) for c in controllers) and train:
         missing = [(str(config), lv, str(model_path(out, lv)), base) for lv in levels if not model_path(out, lv).exists()]
         if missing:
             log(f"collecting and training {len(missing)} GP(s) on measured data")
@@ -88,7 +90,7 @@ def study(
     for lv in levels:
         ov = [*base, *level_overrides(lv)]
         for c in controllers:
-            model = model_path(out, lv) if c == "gp-nfttsm" else None
+            model = model_path(out, lv) if needs_model(c) else None
             if model is not None and not model.exists():
                 continue
             tasks.append((str(config), c, None if model is None else str(model), ov))
