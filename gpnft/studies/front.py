@@ -155,18 +155,22 @@ def front_csv(rows: list[dict], axes: list[str]) -> str:
     return buf.getvalue()
 
 
-def iae_at(rows: list[dict], controller: str, key: str, level: float) -> float | None:
-    """IAE of a controller's front at effort ``level`` (log-log interpolation), None outside its span.
-
-    Points that are dominated (more effort and more error than another point) are dropped first,
-    so the front is monotone.
-    """
+def front_points(rows: list[dict], controller: str, key: str) -> list[tuple[float, float]]:
+    """A controller's non-dominated (effort, IAE) points, by increasing effort: a point with more
+    effort and no less error than another is dropped, so the front is monotone."""
     pts = sorted((r[key], r["IAE"]) for r in rows if r["controller"] == controller and _ok(r))
     front, best = [], math.inf
     for x, y in pts:
         if y < best:
             front.append((x, y))
             best = y
+    return front
+
+
+def iae_at(rows: list[dict], controller: str, key: str, level: float) -> float | None:
+    """IAE of a controller's front at effort ``level`` (log-log interpolation along its
+    non-dominated points), None outside its span."""
+    front = front_points(rows, controller, key)
     if not front or not front[0][0] <= level <= front[-1][0]:
         return None
     lx = np.log([p[0] for p in front])
@@ -189,10 +193,11 @@ def equal_effort_table(rows: list[dict], key: str, levels: list[float]) -> str:
 
 
 def effort_levels(rows: list[dict], key: str, count: int = 6) -> list[float]:
-    """Log-spaced effort levels over the span that at least two controllers' fronts cover at each end."""
+    """Log-spaced effort levels over the span that at least two controllers' non-dominated fronts
+    cover at each end."""
     spans = []
     for c in dict.fromkeys(r["controller"] for r in rows):
-        xs = [r[key] for r in rows if r["controller"] == c and _ok(r)]
+        xs = [x for x, _ in front_points(rows, c, key)]
         if xs:
             spans.append((min(xs), max(xs)))
     if len(spans) < 2:
