@@ -91,10 +91,11 @@ def schema(
     import json
 
     from ..config.schema import scenario_schema
+    from ..controllers.registry import annotate_schema
     from ..files import check_output_file, write_text
     from ..plants import kinds  # noqa: F401 - registers the plant kinds the schema lists
 
-    text = json.dumps(scenario_schema(), indent=2) + "\n"
+    text = json.dumps(annotate_schema(scenario_schema()), indent=2) + "\n"
     if out is None:
         typer.echo(text, nl=False)
         return
