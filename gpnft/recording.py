@@ -58,7 +58,7 @@ import yaml
 from .config import Scenario
 from .errors import GpnftError
 from .files import atomic_path
-from .sim.loop import CHUNK_S, Rollout
+from .sim.loop import CHUNK_S, TIMING_SERIES, Rollout
 from .versions import versions
 
 TIMELINE = "time"
@@ -596,7 +596,7 @@ class LiveRecording:
     ):
         self.url = url or DEFAULT_URL
         self.scenario, self.model, self.controllers = scenario, model, controllers
-        self._bp_args = (with_gp, [])
+        self._bp_args = (with_gp, [TIMING_SERIES])  # every run simulate makes carries its controller time
         self.rec = rr.RecordingStream(application_id, recording_id=_recording_id(scenario, controllers))
         if spawn:
             port = urlparse(self.url).port or 9876
@@ -679,8 +679,8 @@ class LiveRecording:
 
 
 def expects_gp(controller) -> bool:
-    """Whether a controller's run will carry a GP band (a compensator that describes itself)."""
-    return hasattr(getattr(controller, "compensator", None), "info")
+    """Whether a controller's run will carry a GP band (a model of d that describes itself)."""
+    return controller.info() is not None
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ def _write(tmp_path, arm_path, edit):
         (lambda d: d["simulation"].update(dt=-1), "field 'simulation.dt': must be in [1e-6, 1], got -1.0"),
         (
             lambda d: d["simulation"].update(dtt=1),
-            "field 'simulation.dtt': unknown field (allowed: dt, duration, q0, qd0, scene_hz, record_hz)",
+            "field 'simulation.dtt': unknown field (allowed: dt, duration, q0, qd0, scene_hz, record_hz, controller_budget)",
         ),
         (
             lambda d: d["plant"].update(kind="robot"),

@@ -63,9 +63,12 @@ def test_compare_recording_structure(tmp_path, request, scenario):
         assert rows[f"/reference/q/{ax}"] == steps
         assert _colour(batches, f"/error/position/{ax}/nfttsm") != _colour(batches, f"/error/position/{ax}/pid")
     assert {"/docs/scenario", "/docs/metrics", "/docs/controllers/nfttsm", "/docs/controllers/pid"} <= static
-    # the blueprint: one view per axis for 6 per-axis tabs, the 3D scene, and the documents
+    # the blueprint: one view per axis for 6 per-axis tabs, the 3D scene, the documents, and the
+    # "Extra series" tab's plot of the per-step controller time (every run is timed)
     assert len(reader.blueprints()) == 1
-    assert len(views) == 6 * sc.n + 1 + 4
+    assert len(views) == 6 * sc.n + 1 + 4 + 1
+    for c in ("nfttsm", "pid"):
+        assert rows[f"/timing/controller_us/controller_us/{c}"] == steps
     if sc.plant.kind == "cw_chaser":
         assert rows["/world/nfttsm/thrust"] == len(ros[0].scene_t)
         assert "/world/target" in static and "/world/nfttsm/path" in static
@@ -92,7 +95,7 @@ def test_gp_band_is_recorded(tmp_path, arm):
         for part in ("mean", "upper", "lower", "truth"):
             assert rows[f"/gp/{part}/{ax}/gp-nfttsm"] == ro.steps
     assert "/docs/gp" in static
-    assert len(views) == 7 * sc.n + 1 + 4  # the GP tab joins the six per-axis tabs
+    assert len(views) == 7 * sc.n + 1 + 4 + 1  # the GP tab joins the six per-axis tabs; + the controller time
     assert np.all(ro.mu[:, 0] + 2 * np.sqrt(ro.var[:, 0]) >= ro.mu[:, 0])
 
 
@@ -217,11 +220,13 @@ def test_live_compare_streams_and_writes_the_same_recording(tmp_path, arm_path, 
     rows_file, static_file, views_file = _entities(file_rrd)
     assert rows_live == rows_file and static_live == static_file and views_live == views_file
     values_live, values_file = _scalars(live_rrd), _scalars(file_rrd)
-    assert values_live.keys() == values_file.keys() and len(values_live) == 6 * 2 * 3 + 2 * 2 + 2 + 3 * 2
+    # + 3: each controller's per-step controller time
+    assert values_live.keys() == values_file.keys() and len(values_live) == 6 * 2 * 3 + 2 * 2 + 2 + 3 * 2 + 3
     for entity, (t, v) in values_live.items():
         np.testing.assert_array_equal(t, values_file[entity][0], err_msg=entity)
-        np.testing.assert_array_equal(v, values_file[entity][1], err_msg=entity)
-    assert len(views_live) == 6 * 2 + 1 + 5 and "Position error j2" in views_live
+        if not entity.startswith("/timing/"):  # measured times differ from run to run
+            np.testing.assert_array_equal(v, values_file[entity][1], err_msg=entity)
+    assert len(views_live) == 6 * 2 + 1 + 5 + 1 and "Position error j2" in views_live  # + the controller time
     assert rows_live["/error/position/j1/pid"] == 150  # 450 steps, every 3rd
     assert rows_live["/observer/d_hat/j2/eso-ntsm"] == 150
     # what reached the server: the same entities and rows

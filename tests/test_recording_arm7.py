@@ -110,7 +110,7 @@ def test_arm7_recording_draws_the_mesh_and_follows_mujoco(tmp_path, arm7_runs):
     for c in ("nfttsm", "pid"):
         for a in AXES:
             assert rows[f"/error/position/{a}/{c}"] == ro.steps
-    assert len(views) == 6 * 7 + 1 + 4
+    assert len(views) == 6 * 7 + 1 + 4 + 1  # + the "Extra series" plot of the controller time
     out = subprocess.run([shutil.which("rerun"), "rrd", "verify", str(path)], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
 

@@ -130,6 +130,8 @@ class SimulationConfig:
     qd0: Vec = field(metadata=_check(magnitude(MAX_STATE)))
     scene_hz: float = field(default=50.0, metadata=_check(within(0.0, 1e4)))
     record_hz: float | None = field(default=None, metadata=_check(within(0.0, 1e7)))
+    # p99 of the controller's per-step compute time above which a run is flagged, fraction of dt
+    controller_budget: float = field(default=0.1, metadata=_check(within(0.0, 1e3)))
 
 
 @dataclass(frozen=True)
@@ -324,7 +326,11 @@ class Scenario:
     @property
     def steps(self) -> int:
         """Control steps over the horizon: round(simulation.duration / simulation.dt)."""
-        return int(round(self.simulation.duration / self.simulation.dt))
+        return self.steps_in()
+
+    def steps_in(self, duration: float | None = None) -> int:
+        """Control steps in ``duration`` s (default, or when 0: simulation.duration)."""
+        return int(round((duration or self.simulation.duration) / self.simulation.dt))
 
     def param_objects(self) -> tuple[ArmParams | ChaserParams | MjcfTruth, ArmParams | ChaserParams | MjcfNominal]:
         if self.plant.kind == "mjcf":

@@ -23,6 +23,11 @@ class StepInput:
     bias0: nominal C0 q' + g0, shape (n,). t: time (s).
     truth: the same quantities of the true state when a sensor model is on (itself otherwise);
     only diagnostic bounds (oracle-nfttsm) may read it, never a controller meant for a robot.
+
+    The arrays are views of one block ``data`` = [q, qd, qdd_last, H0, qr, qrd, qrdd, bias0], so
+    that groups of them are single arrays too: ``pos_vel`` (2, n) = [q; qd], ``ref`` (3, n) =
+    [qr; qrd; qrdd], ``ref_pos_vel`` (2, n) = [qr; qrd], ``sample`` = [q, qd, qdd_last, H0] flat (what
+    the loop records of a step). Write into them in place; never rebind them.
     """
 
     n: int
@@ -30,14 +35,16 @@ class StepInput:
 
     def __post_init__(self) -> None:
         n = self.n
-        self.q = np.zeros(n)
-        self.qd = np.zeros(n)
-        self.qdd_last = np.zeros(n)
-        self.qr = np.zeros(n)
-        self.qrd = np.zeros(n)
-        self.qrdd = np.zeros(n)
-        self.H0 = np.zeros((n, n))
-        self.bias0 = np.zeros(n)
+        self.data = np.zeros(7 * n + n * n)
+        state = self.data[: 3 * n].reshape(3, n)
+        self.q, self.qd, self.qdd_last = state
+        self.pos_vel = state[:2]
+        self.H0 = self.data[3 * n : 3 * n + n * n].reshape(n, n)
+        self.sample = self.data[: 3 * n + n * n]
+        self.ref = self.data[3 * n + n * n : 6 * n + n * n].reshape(3, n)
+        self.qr, self.qrd, self.qrdd = self.ref
+        self.ref_pos_vel = self.ref[:2]
+        self.bias0 = self.data[6 * n + n * n :]
         self.truth = self
 
 
@@ -46,7 +53,8 @@ class Controller(ABC):
 
     After ``compute``, ``self.s`` holds the sliding variable (NaN for controllers without
     one), and ``self.mu``/``self.var`` the disturbance estimate and its variance (NaN when
-    the controller has none).
+    the controller has none). ``compute`` reaches them through these attributes at every call
+    (the loop replaces them after ``reset`` with views of its record row: :meth:`bind_outputs`).
     """
 
     name: str = "controller"
@@ -66,6 +74,21 @@ class Controller(ABC):
     def compute(self, x: StepInput, u: np.ndarray) -> None:
         """Write the generalised force (N or N m, already within the actuator limits) into u."""
 
+    def bind_outputs(self, s: np.ndarray, mu: np.ndarray, var: np.ndarray) -> None:
+        """Keep s, mu, var in the given (n,) arrays from now on (their values are copied in)."""
+        s[:] = self.s
+        mu[:] = self.mu
+        var[:] = self.var
+        self.s, self.mu, self.var = s, mu, var
+
     def params(self) -> dict:
         """The controller's parameters, for metrics and recordings."""
+        return {}
+
+    def info(self) -> dict | None:
+        """What a recording stores about the controller's model of d (a GP's meta), or None."""
+        return None
+
+    def series(self, steps: int) -> dict:
+        """Extra per-step series of the last run for the recording: entity -> (labels, (steps, m) array)."""
         return {}

@@ -58,81 +58,131 @@ class NFTTSM(Controller):
         self.K_c = np.asarray(c.K_c, dtype=float)
         self.K_max = np.asarray(c.K_max, dtype=float)
         self.K = self.K_c.copy()
-        names = "d1 d2 a1 t1 t2 A rd RR sg b2 sg2 v w inv tmp".split()
-        self._b = {k: np.zeros(n) for k in names}
         self.mu[:] = 0.0
         self.var[:] = 0.0
         self._after_step = None
         if self.compensator is not None:
             self.compensator.prepare(n)
             self._after_step = getattr(self.compensator, "after_step", None)
+        self._law = _LawBuffers(c, n, self.u_low, self.u_high)
 
     def compute(self, x: StepInput, u: np.ndarray) -> None:
-        c, b = self.cfg, self._b
-        d1, d2, a1, t1, t2, A = b["d1"], b["d2"], b["a1"], b["t1"], b["t2"], b["A"]
-        rd, RR, sg, b2, sg2, v, w, inv, tmp = (b[k] for k in ("rd", "RR", "sg", "b2", "sg2", "v", "w", "inv", "tmp"))
-        k = c.r * c.rho2
-        np.subtract(x.q, x.qr, out=d1)
-        np.subtract(x.qd, x.qrd, out=d2)
-        # r(δ1) δ1 = sign(δ1) A^(r ρ2), A = α|δ1|^p + β|δ1|^e
-        np.abs(d1, out=a1)
-        np.power(a1, c.p, out=t1)
-        t1 *= c.alpha
-        np.power(a1, c.e, out=t2)
-        t2 *= c.beta
-        np.add(t1, t2, out=A)
-        np.power(A, k, out=rd)
-        np.sign(d1, out=sg)
-        rd *= sg
-        # (R̄+R) = k A^(k-1) (p α|δ1|^p + e β|δ1|^e) / |δ1|; exactly 0 at δ1 = 0 (0/tiny = 0)
-        t1 *= c.p
-        t2 *= c.e
-        np.add(t1, t2, out=RR)
-        np.maximum(a1, TINY, out=a1)
-        RR /= a1
-        np.power(A, k - 1.0, out=tmp)
-        RR *= tmp
-        RR *= k
-        # s = r δ1 + sig^ρ2(δ2)
-        np.abs(d2, out=b2)
-        np.sign(d2, out=sg2)
-        s = self.s
-        np.power(b2, c.rho2, out=s)
-        s *= sg2
-        s += rd
-        # u_eq bracket: -(1/ρ2)(R̄+R) sig^(2-ρ2)(δ2) + q_d'' - μ
-        np.power(b2, 2.0 - c.rho2, out=tmp)
-        tmp *= sg2
-        tmp *= RR
-        np.multiply(tmp, -1.0 / c.rho2, out=v)
-        v += x.qrdd
+        """Law (25) into u: 37 numpy calls on the contiguous views of :class:`_LawBuffers` (rows of the
+        same operation stacked into one call; every element sees the same operations, in the same
+        order, as the one-row-at-a-time form in :func:`surface_terms`)."""
+        L = self._law
+        (D, AD, SG, P, P0, P1, P2, P3, FB, a1s, A, A2, inv, Ak, Akm1, as1, as2,
+         W, W0, W1, W2, sg1, sg2, RR, v, w, sgs, tmp) = L.views  # fmt: skip
+        ab, pe, floor, kk, r56m, r4, kvar, i2 = L.consts
+        s, K = self.s, self.K
+        _sub(x.pos_vel, x.ref_pos_vel, D)  # δ1 = q - q_d, δ2 = q' - q_d'
+        _abs(D, AD)
+        _sign(D, SG)
+        for b, e, o in L.pow1:
+            _pow(b, e, o)  # |δ1|^p, |δ2|^ρ2, |δ1|^e, |δ2|^(2-ρ2)
+        _mul(P, ab, P)  # α|δ1|^p, |δ2|^ρ2, β|δ1|^e, |δ2|^(2-ρ2)  (x 1.0 is exact)
+        _max(AD, floor, out=FB)  # max(|δ1|, tiny), max(|δ2|, eps)
+        _add(P0, P2, A)  # A = α|δ1|^p + β|δ1|^e
+        A2[:] = A
+        for b, e, o in L.pow2:
+            _pow(b, e, o)  # max(|δ2|, eps)^(1-ρ2) (= Δ2^-1 per axis), A^k, A^(k-1)
+        _mul(P, pe, P)  # p α|δ1|^p, ., e β|δ1|^e, .
+        _add(P0, P2, RR)
+        _div(RR, a1s, RR)
+        _mul(RR, Akm1, RR)
+        _mul(RR, kk, RR)  # (R̄+R) = k A^(k-1) (p α|δ1|^p + e β|δ1|^e) / |δ1|; exactly 0 at δ1 = 0
+        _mul(P1, sg2, s)
+        _mul(Ak, sg1, tmp)  # r(δ1) δ1 = sign(δ1) A^k, k = r ρ2
+        _add(s, tmp, s)  # s = r(δ1) δ1 + sig^ρ2(δ2)
+        _mul(P3, sg2, W2)
+        _mul(W2, RR, W2)  # sig^(2-ρ2)(δ2) (R̄+R)
+        _abs(s, as1)
+        as2[:] = as1
+        for b, e, o in L.pow3:
+            _pow(b, e, o)  # |s|^ρ1, |s|^ρ3
+        _mul(W, r56m, W)  # ρ5|s|^ρ1, ρ6|s|^ρ3, -(1/ρ2)(R̄+R) sig^(2-ρ2)(δ2)
+        _add(W2, x.qrdd, v)  # u_eq bracket: -(1/ρ2)(R̄+R) sig^(2-ρ2)(δ2) + q_d'' (- μ below)
         if self.compensator is not None:
             self.compensator.predict_step(x, self.mu, self.var)
-            v -= self.mu
-            np.multiply(self.var, c.k_var, out=self.K)
-            self.K += self.K_c
-            np.minimum(self.K, self.K_max, out=self.K)
-        # u_sw bracket: -(1/ρ2) Δ2^-1 [sig^ρ4(ρ5 sig^ρ1(s) + ρ6 sig^ρ3(s)) + K s]
-        np.abs(s, out=tmp)
-        np.power(tmp, c.rho1, out=w)
-        w *= c.rho5
-        np.power(tmp, c.rho3, out=tmp)
-        tmp *= c.rho6
-        w += tmp
-        np.power(w, c.rho4, out=w)
-        np.sign(s, out=tmp)
-        w *= tmp
-        np.multiply(self.K, s, out=tmp)
-        w += tmp
-        np.maximum(b2, c.eps, out=inv)
-        np.power(inv, 1.0 - c.rho2, out=inv)
-        w *= inv
-        w *= 1.0 / c.rho2
-        v -= w
-        np.dot(x.H0, v, out=u)
-        np.clip(u, self.u_low, self.u_high, out=u)
+            _sub(v, self.mu, v)
+            _mul(self.var, kvar, K)
+            _add(K, self.K_c, K)
+            _min(K, self.K_max, out=K)  # K_GP = min(K_c + k_var var, K_max)
+        # u_sw bracket: (1/ρ2) Δ2^-1 [sig^ρ4(ρ5 sig^ρ1(s) + ρ6 sig^ρ3(s)) + K s]
+        _add(W0, W1, w)
+        _pow(w, r4, w)
+        _sign(s, sgs)
+        _mul(w, sgs, w)
+        _mul(K, s, tmp)
+        _add(w, tmp, w)
+        _mul(w, inv, w)
+        _mul(w, i2, w)
+        _sub(v, w, v)
+        _dot(x.H0, v, u)
+        if L.clip_by_max_min:
+            _max(u, self.u_low, out=u)
+            _min(u, self.u_high, out=u)
+        else:
+            np.clip(u, self.u_low, self.u_high, out=u)
         if self._after_step is not None:
             self._after_step(x, u)
 
     def params(self) -> dict:
         return {"law": "NFTTSM (25)", **asdict(self.cfg), "compensated": self.compensator is not None}
+
+    def info(self) -> dict | None:
+        info = getattr(self.compensator, "info", None)
+        return info() if info is not None else None
+
+    def series(self, steps: int) -> dict:
+        series = getattr(self.compensator, "series", None)
+        return series(steps) if series is not None else {}
+
+
+# np.power with a scalar exponent of 2, 0.5 or -1 computes x*x, sqrt(x) or 1/x, which can differ in
+# the last bit from pow(): rows with such an exponent are never stacked into one array-exponent call
+FAST_EXPONENTS = (2.0, 0.5, -1.0)
+_sub, _abs, _sign, _pow, _mul, _add, _div = np.subtract, np.absolute, np.sign, np.power, np.multiply, np.add, np.divide
+_dot, _max, _min = np.dot, np.maximum, np.minimum
+
+
+def power_rows(base: np.ndarray, exps: tuple[float, ...], out: np.ndarray) -> list[tuple]:
+    """(base, exponent, out) calls giving out[i] = base[i] ** exps[i] exactly as np.power(base[i], exps[i])
+    with a scalar exponent would: one call with an exponent array, or one per row (0-d exponents)."""
+    n = base.shape[1]
+    if n > 1 and not any(e in FAST_EXPONENTS for e in exps):
+        return [(base, _rows(exps, n), out)]
+    return [(base[i], np.array(float(e)), out[i]) for i, e in enumerate(exps)]
+
+
+def _rows(values, n: int) -> np.ndarray:
+    return np.repeat(np.asarray(values, dtype=float)[:, None], n, axis=1)
+
+
+class _LawBuffers:
+    """The preallocated arrays of law (25) for n axes: stacked rows, their views and constant rows."""
+
+    def __init__(self, c: NFTTSMConfig, n: int, u_low: np.ndarray, u_high: np.ndarray):
+        k = c.r * c.rho2
+        z = np.zeros
+        D, AD, SG = z((2, n)), z((2, n)), z((2, n))  # δ1 δ2; |δ1| |δ2|; sign(δ1) sign(δ2)
+        P = z((4, n))  # |δ1|^p, |δ2|^ρ2, |δ1|^e, |δ2|^(2-ρ2), then scaled in place
+        Y = z((4, n))  # max(|δ1|, tiny), max(|δ2|, eps), A, A
+        Z = z((3, n))  # max(|δ2|, eps)^(1-ρ2), A^k, A^(k-1)
+        S2 = z((2, n))  # |s| twice
+        W = z((3, n))  # |s|^ρ1, |s|^ρ3, sig^(2-ρ2)(δ2)(R̄+R), then scaled in place
+        RR, v, w, sgs, tmp = (z(n) for _ in range(5))
+        self.pow1 = power_rows(AD, (c.p, c.rho2), P[:2]) + power_rows(AD, (c.e, 2.0 - c.rho2), P[2:])
+        self.pow2 = power_rows(Y[1:], (1.0 - c.rho2, k, k - 1.0), Z)
+        self.pow3 = power_rows(S2, (c.rho1, c.rho3), W[:2])
+        self.consts = (
+            _rows((c.alpha, 1.0, c.beta, 1.0), n), _rows((c.p, 1.0, c.e, 1.0), n), _rows((TINY, c.eps), n),
+            np.full(n, k), _rows((c.rho5, c.rho6, -1.0 / c.rho2), n), np.array(c.rho4), np.full(n, c.k_var),
+            np.full(n, 1.0 / c.rho2),
+        )  # fmt: skip
+        self.views = (
+            D, AD, SG, P, P[0], P[1], P[2], P[3], Y[:2], Y[0], Y[2], Y[3], Z[0], Z[1], Z[2], S2[0], S2[1],
+            W, W[0], W[1], W[2], SG[0], SG[1], RR, v, w, sgs, tmp,
+        )  # fmt: skip
+        # max then min equals clip except at a bound of ±0 (signed zeros): then np.clip itself
+        self.clip_by_max_min = bool(np.all(u_low != 0.0) and np.all(u_high != 0.0))

@@ -7,6 +7,7 @@ import numpy as np
 from ..versions import versions
 from .bound import LAW_25, bound_check
 from .loop import Rollout
+from .timing import budget_line, controller_timing, timing_cells
 
 
 def convergence_time(t: np.ndarray, err: np.ndarray, threshold: float) -> float | None:
@@ -81,6 +82,8 @@ def _compute_metrics(ro: Rollout) -> dict:
         "realtime_factor": float(ro.steps * dt / ro.wall_s) if ro.wall_s > 0 else None,
         "versions": versions(),
     }
+    if ro.controller_ns is not None:
+        out["timing"] = controller_timing(ro.controller_ns, dt, sc.simulation.controller_budget)
     if ro.controller_params.get("law") == LAW_25:  # the fixed-time bound applies to law (25) only
         out["bound"] = bound_check(out, sc.controllers.nfttsm, sc.n)
     return out
@@ -126,6 +129,16 @@ def format_table(metrics: dict) -> str:
     if b:
         said = {True: "max Tp within it", False: "max Tp NOT within it", None: "undetermined (run shorter than T_max)"}
         lines.append(f"fixed-time bound T_max = {b['T_max']:.4g} s (θ = {b['theta']:g}, ψ = {b['psi']:g}): {said[b['within']]}")
+    tm = metrics.get("timing")
+    if tm and tm["controller_us"]:
+        us = tm["controller_us"]
+        lines.append(
+            f"controller (compensator + law) per step: p50 {us['p50']:.1f} µs, p99 {us['p99']:.1f} µs, max {us['max']:.1f} µs; "
+            f"p99 = {100 * tm['controller_p99_of_dt']:.2f} % of dt"
+        )
+    note = budget_line(metrics)
+    if note:
+        lines.append(note)
     return "\n".join(lines)
 
 
@@ -146,19 +159,25 @@ METRIC_COLUMNS = ("IAE", "ITAE", "Tp", "Tv", "e_ss", "ev_ss", "effort_u2", "max_
 
 def markdown_table(all_metrics: list[dict]) -> str:
     """One Markdown table, a row per controller and axis."""
-    head = "| controller | axis | IAE | ITAE | Tp (s) | Tv (s) | e_ss | ev_ss | ∫u² dt | max abs u | chattering |"
-    lines = [head, "|" + "---|" * 11]
+    head = (
+        "| controller | axis | IAE | ITAE | Tp (s) | Tv (s) | e_ss | ev_ss | ∫u² dt | max abs u | chattering "
+        "| controller µs p50 / p99 | p99 % of dt |"
+    )
+    lines = [head, "|" + "---|" * 13]
     for m in all_metrics:
-        for axis, a in m["axes"].items():
+        cells = timing_cells(m)
+        for i, (axis, a) in enumerate(m["axes"].items()):
+            us, of_dt = cells if i == 0 else ("", "")
             lines.append(
                 f"| {m['controller']} | {axis} | {a['IAE']:.4g} | {a['ITAE']:.4g} | {_fmt_t(a['Tp'])} | "
                 f"{_fmt_t(a['Tv'])} | {a['e_ss']:.3g} | {a['ev_ss']:.3g} | {a['effort_u2']:.4g} | "
-                f"{a['max_abs_u']:.4g} | {a['chattering']:.4g} |"
+                f"{a['max_abs_u']:.4g} | {a['chattering']:.4g} | {us} | {of_dt} |"
             )
     th = all_metrics[0]["thresholds"] if all_metrics else {"position": [], "velocity": []}
     lines.append("")
     lines.append(
         f"Tp / Tv: last time |δ1| > {_fmt_list(th['position'])} / |δ2| > {_fmt_list(th['velocity'])}; "
-        "e_ss, ev_ss: |δ1|, |δ2| at the end; chattering: RMS of u minus its 20 ms moving average over the second half."
+        "e_ss, ev_ss: |δ1|, |δ2| at the end; chattering: RMS of u minus its 20 ms moving average over the second half; "
+        "controller µs: per-step time of the compensator + law (! = p99 over simulation.controller_budget of dt)."
     )
     return "\n".join(lines)

@@ -68,9 +68,10 @@ def run_controller(
     on_chunk: Callable[[Rollout, int], bool | None] | None = None,
 ) -> RunResult:
     ro = simulate(scenario, controller, plant=plant, duration=duration, progress=progress, on_chunk=on_chunk)
-    compensator = getattr(controller, "compensator", None)
-    if compensator is not None and hasattr(compensator, "info"):
-        ro.extras["gp"] = compensator.info()
-    if compensator is not None and hasattr(compensator, "series"):
-        ro.extras.setdefault("series", {}).update(compensator.series(ro.steps))
+    info = controller.info()
+    if info is not None:
+        ro.extras["gp"] = info
+    series = controller.series(ro.steps)
+    if series:
+        ro.extras.setdefault("series", {}).update(series)
     return RunResult(ro, compute_metrics(ro))
