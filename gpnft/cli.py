@@ -355,6 +355,7 @@ def compare(
     """Run several controllers on one scenario: table.md, table.csv, per-controller metrics, compare.rrd."""
     from .files import check_output_dir
     from .sim.metrics import markdown_table
+    from .sim.timing import budget_line
     from .studies.compare import compare as run_compare
     from .studies.compare import default_controllers
 
@@ -370,6 +371,8 @@ def compare(
         progress = lambda total, label: _Progress(total, label, quiet)  # noqa: E731
         results = run_compare(sc, names, out, model, record, progress, _live_target(connect, spawn))
         typer.echo(markdown_table([r.metrics for r in results]))
+        for note in filter(None, (budget_line(r.metrics) for r in results)):
+            typer.echo(note)
         typer.echo(f"wrote {out / 'table.md'}, {out / 'table.csv'}" + (f", {out / 'compare.rrd'}" if record else ""))
         if record and open_:
             open_viewer(out / "compare.rrd")

@@ -105,7 +105,10 @@ def test_collect_train_run_compare_end_to_end(tmp_path, arm_path):
     )
     assert res.exit_code == 0, res.output
     header = (tmp_path / "cmp" / "table.csv").read_text().splitlines()[0]
-    assert header == "controller,axis,IAE,ITAE,Tp,Tv,e_ss,ev_ss,effort_u2,max_abs_u,chattering,status"
+    assert header == (
+        "controller,axis,IAE,ITAE,Tp,Tv,e_ss,ev_ss,effort_u2,max_abs_u,chattering,status,"
+        "controller_us_p50,controller_us_p99,controller_p99_of_dt"
+    )
     rows = (tmp_path / "cmp" / "table.csv").read_text().splitlines()[1:]
     assert [r.split(",")[0] for r in rows[::2]] == ["gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid"]
     for c in ("gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid"):

@@ -65,7 +65,7 @@ def make_compensator(scenario: Scenario, model_path):
             length_scale=g.online_length_scale,
             cold_length_scale=g.cold_length_scale,
             seed=g.seed,
-            capacity=int(round(scenario.simulation.duration / scenario.simulation.dt)),
+            capacity=scenario.steps,
             source=scenario.source,
         )
     elif g.method == "sparse" and isinstance(model, GPModel):

@@ -258,7 +258,7 @@ def check_scenario_ranges(sc: Scenario, info: ModelInfo) -> None:
                 "simulation.q0",
                 f"joint '{j.name}' starts at {q0:g}, outside its range [{lo:g}, {hi:g}] ({info.home_source} or as set)",
             )
-    steps = int(round(sc.simulation.duration / sc.simulation.dt))
+    steps = sc.steps
     t = np.arange(steps) * sc.simulation.dt
     p = truth.payload
     if p is not None:

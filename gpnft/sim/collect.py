@@ -151,7 +151,7 @@ def collect(
     from ..gp.exact import train_gp
     from .runner import make_controller
 
-    steps = int(round(sc.simulation.duration / sc.simulation.dt))
+    steps = sc.steps
     bar = (lambda total, label: progress_factory(total, label)) if progress_factory else (lambda total, label: None)
     if strategy == "uniform":
         ds = collect_uniform(sc, samples, seed, progress=bar(samples, "uniform"))

@@ -38,11 +38,18 @@ def default_controllers(sc: Scenario, has_model: bool) -> tuple[list[str], list[
 def table_csv(all_metrics: list[dict]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["controller", "axis", *METRIC_COLUMNS, "status"])
+    w.writerow(["controller", "axis", *METRIC_COLUMNS, "status", *TIMING_COLUMNS])
     for m in all_metrics:
+        tm = m.get("timing") or {}
+        us = tm.get("controller_us") or {}
+        timing = [f"{v:.6g}" if v is not None else "" for v in (us.get("p50"), us.get("p99"), tm.get("controller_p99_of_dt"))]
         for axis, a in m["axes"].items():
-            w.writerow([m["controller"], axis, *("" if a[c] is None else f"{a[c]:.6g}" for c in METRIC_COLUMNS), m["status"]])
+            cells = ("" if a[c] is None else f"{a[c]:.6g}" for c in METRIC_COLUMNS)
+            w.writerow([m["controller"], axis, *cells, m["status"], *timing])
     return buf.getvalue()
+
+
+TIMING_COLUMNS = ("controller_us_p50", "controller_us_p99", "controller_p99_of_dt")  # per run, on each axis row
 
 
 def bound_note(all_metrics: list[dict]) -> str:
@@ -76,7 +83,7 @@ def compare(
         raise GpnftError("no controller to compare")
     built = [make_controller(name, sc, model_path) for name in controllers]  # fail before running any
     plant = Plant(sc)
-    steps = int(round(sc.simulation.duration / sc.simulation.dt))
+    steps = sc.steps
     results = []
     stream = live.open(out / "compare.rrd" if record else None, sc, plant.model, built) if live else None
     with stream or contextlib.nullcontext():

@@ -1,0 +1,83 @@
+"""Controller latency: the statistics, the budget flag, and what the loop times."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from gpnft.controllers import NFTTSM
+from gpnft.controllers.base import Controller
+from gpnft.plants.base import Plant
+from gpnft.sim.loop import TIMING_SERIES, simulate
+from gpnft.sim.metrics import compute_metrics, format_table, markdown_table
+from gpnft.sim.timing import budget_line, controller_timing
+
+
+def test_statistics_of_a_known_array():
+    ns = np.arange(1, 1001, dtype=np.int64) * 1000  # 1, 2, ..., 1000 µs, shuffled
+    np.random.default_rng(0).shuffle(ns)
+    tm = controller_timing(ns, dt=1e-3, budget=0.1)
+    # linear interpolation between order statistics: p = x[(N-1) q]; N = 1000
+    assert tm["controller_us"]["p50"] == 500.5
+    assert np.isclose(tm["controller_us"]["p99"], 990.01, rtol=0, atol=1e-9)
+    assert tm["controller_us"]["max"] == 1000.0
+    us = ns / 1e3
+    assert tm["controller_us"]["p50"] == np.percentile(us, 50) and tm["controller_us"]["p99"] == np.percentile(us, 99)
+    assert np.isclose(tm["controller_p99_of_dt"], 990.01e-6 / 1e-3)
+    assert tm["over_budget"] is True
+
+
+def test_the_flag_is_one_line_and_only_over_the_budget():
+    ns = np.full(100, 50_000, dtype=np.int64)  # 50 µs every step
+    metrics = {"scenario": "arm", "controller": "x"}
+    within = {**metrics, "timing": controller_timing(ns, dt=1e-3, budget=0.1)}  # 5 % of dt
+    over = {**metrics, "timing": controller_timing(ns, dt=1e-4, budget=0.1)}  # 50 % of dt
+    assert budget_line(within) is None and budget_line(metrics) is None
+    line = budget_line(over)
+    assert "\n" not in line and "50.0 % of dt" in line and "10 %" in line and "simulation.controller_budget" in line
+    assert controller_timing(ns, dt=1e-4, budget=0.6)["over_budget"] is False
+
+
+class _Busy(Controller):
+    """Spins for ``us`` microseconds in compute (a known controller cost)."""
+
+    name = "busy"
+    has_surface = False
+
+    def __init__(self, us: float):
+        self.us = us
+
+    def compute(self, x, u):
+        end = time.perf_counter_ns() + int(self.us * 1e3)
+        while time.perf_counter_ns() < end:
+            pass
+        u[:] = 0.0
+
+
+def test_a_run_times_its_controller_apart_from_the_rest_of_the_step(arm):
+    ro = simulate(arm, NFTTSM(arm.controllers.nfttsm), duration=0.2, record_scene=False)
+    ns = ro.controller_ns
+    assert ns.dtype == np.int64 and ns.shape == (ro.steps,) and np.all(ns > 0)
+    assert ns.sum() < ro.wall_s * 1e9  # mj_step, the nominal model and the record are outside it
+    m = compute_metrics(ro)
+    us = m["timing"]["controller_us"]
+    assert 0 < us["p50"] <= us["p99"] <= us["max"]
+    labels, values = ro.extras["series"][TIMING_SERIES]
+    assert labels == ["controller_us"] and np.array_equal(values[:, 0], ns / 1e3)
+    assert "controller (compensator + law) per step" in format_table(m) and "controller µs p50 / p99" in markdown_table([m])
+    untimed = simulate(arm, NFTTSM(arm.controllers.nfttsm), duration=0.2, record_scene=False, time_controller=False)
+    assert untimed.controller_ns is None and "timing" not in compute_metrics(untimed)
+    assert TIMING_SERIES not in untimed.extras.get("series", {})
+
+
+def test_a_slow_controller_is_measured_and_flagged_against_the_configured_budget(arm):
+    sc = dataclasses.replace(arm, simulation=dataclasses.replace(arm.simulation, duration=0.03))
+    plant = Plant(sc)
+    m = compute_metrics(simulate(sc, _Busy(300.0), plant=plant, record_scene=False))
+    assert m["timing"]["controller_us"]["p50"] >= 300.0  # a spin of 300 µs per step, dt = 1 ms
+    assert m["timing"]["over_budget"] and "over the budget of 10 %" in budget_line(m)
+    relaxed = dataclasses.replace(sc, simulation=dataclasses.replace(sc.simulation, controller_budget=50.0))
+    m = compute_metrics(simulate(relaxed, _Busy(300.0), plant=plant, record_scene=False))
+    assert not m["timing"]["over_budget"] and budget_line(m) is None
