@@ -5,10 +5,11 @@
 
 Prints steps per second, the ratio to the bare loop, to the NFTTSM loop and to real time, and the
 controller's time per step (p50 / p99 µs, compensator + law, as the loop measures it) for: bare
-mj_step, the full loop with PID and NFTTSM (u_wGPR), the NFTTSM loop without the controller timing
-(what the timing costs), GP-NFTTSM with the exact predictor (variance every step), the sparse
-predictor (gp.method: sparse) at each --sizes M, the online GP (gp.online) with and without the
-model as prior, and the naive per-step scikit-learn predictor; plus the speed-up over it.
+mj_step, the full loop with PID and NFTTSM (u_wGPR), the NFTTSM loop again (the noise between two
+equal rows) and without the controller timing (what the timing costs), GP-NFTTSM with the exact
+predictor (variance every step), the sparse predictor (gp.method: sparse) at each --sizes M, the
+online GP (gp.online) with and without the model as prior, and the naive per-step scikit-learn
+predictor; plus the speed-up over it.
 
 Each row runs in a worker process per checkout (this one and, with ``--baseline``, another, e.g. the
 code before a change: its rows are printed beside this one's, with the ratio after / before); all
@@ -79,6 +80,7 @@ def _rows(args) -> dict:
     rows = {"bare mj_step": bare}
     for name in ("pid", "nfttsm"):
         rows[f"{name} loop"] = lambda name=name: loop(sc, make_controller(name, sc))
+    rows["nfttsm loop again (the noise between two equal rows)"] = lambda: loop(sc, make_controller("nfttsm", sc))
     if timed_loop:
         rows["nfttsm loop, controller not timed"] = lambda: loop(sc, make_controller("nfttsm", sc), time_controller=False)
     if args.model:
