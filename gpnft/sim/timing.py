@@ -35,7 +35,7 @@ def budget_line(metrics: dict) -> str | None:
         return None
     return (
         f"note: {metrics['scenario']} / {metrics['controller']}: controller p99 {tm['controller_us']['p99']:.1f} µs = "
-        f"{100 * tm['controller_p99_of_dt']:.1f} % of dt, over the budget of {100 * tm['budget_of_dt']:.0f} % "
+        f"{100 * tm['controller_p99_of_dt']:.1f} % of dt, over the budget of {100 * tm['budget_of_dt']:g} % "
         "(simulation.controller_budget)"
     )
 
