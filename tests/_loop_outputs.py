@@ -4,7 +4,8 @@
 
 Uses only the public ``gpnft`` API (``load_scenario``, ``make_controller``, ``simulate``, ``collect``,
 ``train``, ``save_model``), which the checkouts before and after the package restructure share, so
-tests/test_loop_identical.py can run it on both and compare the arrays bit for bit. With MODEL_DIR,
+tests/test_loop_identical.py can run it on both and compare the arrays bit for bit (and a dataset of
+Algorithm 1, two rounds: its second round runs GP-NFTTSM). With MODEL_DIR,
 small GP models are trained there first when missing (Algorithm 1 on a 1 s horizon, 80 points) and
 GP-NFTTSM runs with the exact, sparse and online predictors are added.
 """
@@ -70,6 +71,9 @@ def main(argv: list[str]) -> int:
             put(out, f"{scen}/{name}", ro)
     for case, overrides in DIVERGING.items():
         put(out, f"arm/diverging/{case}", run(gpnft.load_scenario("arm", overrides), "nfttsm", duration=2.0))
+    sc = gpnft.load_scenario("arm", ["collect.rounds=2", "simulation.duration=0.5"])
+    data = gpnft.collect(sc, samples=40, seed=0, log=lambda *_: None)  # Algorithm 1 runs the loop too
+    out["collect/X"], out["collect/Y"] = data.X, data.Y
     if len(argv) > 1:
         for scen in GP_SCENARIOS:
             model = str(model_path(Path(argv[1]), scen))
