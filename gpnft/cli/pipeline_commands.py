@@ -6,9 +6,11 @@ from pathlib import Path
 
 import typer
 
+from ..controllers.registry import help_text as _controllers_help
 from ..errors import GpnftError
 from .core import (
     _CONNECT_HELP,
+    _MODEL_HELP,
     _SPAWN_HELP,
     CONFIG_HELP,
     _check_int,
@@ -25,11 +27,9 @@ from .core import (
 @app.command()
 def run(
     config: Path = typer.Argument(..., help=CONFIG_HELP),
-    controller: str = typer.Option(
-        "nfttsm", "--controller", "-c", help="gp-nfttsm, nfttsm, eso-ntsm, anftsm, pid, oracle-nfttsm, tde-nfttsm"
-    ),
+    controller: str = typer.Option("nfttsm", "--controller", "-c", help=_controllers_help()),
     out: Path = typer.Option(Path("runs/latest"), "--out", "-o", help="Output folder"),
-    model: Path | None = typer.Option(None, "--model", "-m", help="GP model (.npz) for gp-nfttsm"),
+    model: Path | None = typer.Option(None, "--model", "-m", help=_MODEL_HELP),
     duration: float | None = typer.Option(None, help="Override simulation.duration (s)"),
     dt: float | None = typer.Option(None, help="Override simulation.dt (s)"),
     set_: list[str] = typer.Option([], "--set", help="Override any field: section.field=value (YAML value)"),
@@ -169,7 +169,7 @@ def compare(
     config: Path = typer.Argument(..., help=CONFIG_HELP),
     out: Path = typer.Option(..., "--out", "-o", help="Output folder"),
     controllers: str | None = typer.Option(None, "--controllers", help="Comma-separated names (default: all that apply)"),
-    model: Path | None = typer.Option(None, "--model", "-m", help="GP model for gp-nfttsm"),
+    model: Path | None = typer.Option(None, "--model", "-m", help=_MODEL_HELP),
     duration: float | None = typer.Option(None, help="Override simulation.duration (s)"),
     set_: list[str] = typer.Option([], "--set", help="Override any field: section.field=value"),
     record: bool = typer.Option(True, "--record/--no-record", help="Write compare.rrd"),

@@ -60,6 +60,7 @@ class Controller(ABC):
     name: str = "controller"
     has_surface: bool = True
     has_estimate: bool = False
+    estimator = None  # the Estimator of d it uses (gpnft/controllers/estimators.py), if any
 
     def reset(self, n: int, dt: float, u_low: np.ndarray, u_high: np.ndarray) -> None:
         self.n = n
@@ -83,12 +84,4 @@ class Controller(ABC):
 
     def params(self) -> dict:
         """The controller's parameters, for metrics and recordings."""
-        return {}
-
-    def info(self) -> dict | None:
-        """What a recording stores about the controller's model of d (a GP's meta), or None."""
-        return None
-
-    def series(self, steps: int) -> dict:
-        """Extra per-step series of the last run for the recording: entity -> (labels, (steps, m) array)."""
         return {}

@@ -152,8 +152,8 @@ class LiveRecording:
 
 
 def expects_gp(controller) -> bool:
-    """Whether a controller's run will carry a GP band (a model of d that describes itself)."""
-    return controller.info() is not None
+    """Whether a controller's run will carry a GP band (an estimator of d that describes itself)."""
+    return controller.estimator is not None and controller.estimator.info() is not None
 
 
 @dataclass(frozen=True)
