@@ -61,7 +61,7 @@ def both(tmp_path_factory) -> tuple[dict, dict]:
 
 def test_every_array_of_every_run_is_bit_identical(both):
     old, new = both
-    assert set(old) == set(new)
+    assert set(old) <= set(new)  # a scenario may configure more controllers now (arm7: eso-ntsm, anftsm)
     runs = {k.rsplit("/", 1)[0] for k in old if k.endswith("/status")}
     assert len(runs) >= 40 and any("gp-nfttsm/online" in r for r in runs) and any("encoder" in r for r in runs)
     differ = [k for k in old if old[k].dtype != new[k].dtype or old[k].shape != new[k].shape]
