@@ -29,6 +29,7 @@ from .loading import parse_scenario, read_raw, set_override
 from .scenarios import models_dir
 from .sections import (
     GP_FEATURES,
+    PLANT_SECTIONS,
     ANFTSMConfig,
     ArmParams,
     ChaserParams,
@@ -49,6 +50,8 @@ from .sections import (
     Scenario,
     SensorsConfig,
     SimulationConfig,
+    TaskReference,
+    register_plant_sections,
 )
 
 __all__ = [
@@ -58,4 +61,5 @@ __all__ = [
     "ChaserParams", "CollectConfig", "ControllersConfig", "ESONTSMConfig", "GPConfig", "MetricsConfig",
     "MjcfBodyNominal", "MjcfJointExtra", "MjcfNominal", "MjcfPayload", "MjcfTruth", "MonteCarloConfig",
     "NFTTSMConfig", "PIDConfig", "PlantConfig", "Scenario", "SensorsConfig", "SimulationConfig",
+    "TaskReference", "PLANT_SECTIONS", "register_plant_sections",
 ]  # fmt: skip
