@@ -58,3 +58,32 @@ def test_online_forgetting_equals_exponentially_weighted_batch_regression(model,
     plain = online_model(model, forgetting=1.0, prior=prior)
     feed(plain, raws, H, us, qdds)
     assert np.max(np.abs(plain.w - gp.w)) > 1e-3
+
+
+def test_online_file_keeps_every_setting_and_refuses_other_formats(model, tmp_path):  # noqa: F811
+    """A saved online GP loads with the same settings, label count and predictions (mean and calibrated
+    variance); a file of another format is refused with one line."""
+    import json
+
+    from gpnft.errors import DataError
+    from gpnft.gp.online import load_online, save_online
+
+    raws, H, us, qdds = synthetic_steps(12, seed=3)
+    gp = online_model(model, forgetting=0.97)
+    feed(gp, raws, H, us, qdds)
+    path = save_online(gp, tmp_path / "o.npz")
+    back = load_online(path)
+    assert {k: v for k, v in back.info().items() if k != "source"} == {k: v for k, v in gp.info().items() if k != "source"}
+    assert (back.forgetting, back.signal_std, back.noise_std, back.labels) == (0.97, 0.7, 0.05, 11)
+    Xq = np.random.default_rng(5).uniform(-1, 1, (10, 7))
+    for got, want in zip(back.predict(Xq), gp.predict(Xq), strict=True):  # mean and calibrated variance
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    meta = json.loads(str(arrays.pop("meta")))
+    np.savez(tmp_path / "other.npz", **arrays, meta=np.array(json.dumps({**meta, "format": "gpnft-gp-sparse/1"})))
+    with pytest.raises(DataError) as exc:
+        load_online(tmp_path / "other.npz")
+    assert str(exc.value) == (
+        f"{tmp_path / 'other.npz'}: not a gpnft online GP model (format 'gpnft-gp-sparse/1', expected 'gpnft-gp-online/1')"
+    )
