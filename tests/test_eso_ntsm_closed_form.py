@@ -47,14 +47,23 @@ def _law(c, q, qd, qr, qrd, qrdd, z3):
     return -H0 @ (inner - qrdd), s
 
 
-@pytest.mark.parametrize("limit", [None, 60.0])
+# actuator limits: none; joint 1 only at its lower limit; joint 2 only at its upper one (u_1 < -60,
+# u_2 > 60 at every state below), so each saturation flag alone decides the observer's input
+LIMITS = {
+    "none": (np.full(2, -np.inf), np.full(2, np.inf)),
+    "low": (np.array([-60.0, -np.inf]), np.full(2, np.inf)),
+    "high": (np.full(2, -np.inf), np.array([np.inf, 60.0])),
+}
+
+
+@pytest.mark.parametrize("limit", list(LIMITS))
 def test_eso_ntsm_law_and_observer_follow_their_equations(limit):
     sc = gpnft.load_scenario("arm", OVERRIDES)
     c = sc.controllers.eso_ntsm
     w = c.observer_bandwidth
     ctrl = gpnft.make_controller("eso-ntsm", sc)
-    lo = np.full(2, -np.inf if limit is None else -limit)
-    ctrl.reset(2, DT, lo, -lo)
+    lo, hi = LIMITS[limit]
+    ctrl.reset(2, DT, lo, hi)
     x, u = StepInput(2), np.zeros(2)
     x.H0[:] = H0
     z1 = z2 = z3 = None
@@ -65,8 +74,8 @@ def test_eso_ntsm_law_and_observer_follow_their_equations(limit):
             z1, z2, z3 = q.copy(), qd.copy(), np.zeros(2)
         ctrl.compute(x, u)
         ref, s = _law(c, q, qd, qr, qrd, qrdd, z3)
-        ref = np.clip(ref, lo, -lo)
-        clipped |= bool(np.any(np.abs(ref) >= 60.0)) and limit is not None
+        clipped |= bool(np.any((ref < lo) | (ref > hi)))
+        ref = np.clip(ref, lo, hi)
         np.testing.assert_allclose(ctrl.s, s, rtol=1e-13)
         np.testing.assert_allclose(ctrl.mu, z3, rtol=1e-12, atol=1e-15)
         np.testing.assert_allclose(u, ref, rtol=1e-12)
@@ -75,4 +84,4 @@ def test_eso_ntsm_law_and_observer_follow_their_equations(limit):
         e = q - z1
         z1, z2, z3 = z1 + DT * (z2 + 3 * w * e), z2 + DT * (z3 + b + 3 * w**2 * e), z3 + DT * w**3 * e
     assert np.max(np.abs(z3)) > 1e-3  # the observer moved: its update was checked, not only its start
-    assert clipped == (limit is not None)  # with the limit, the saturated branch of b was exercised
+    assert clipped == (limit != "none")  # with a limit, the saturated branch of b was exercised
