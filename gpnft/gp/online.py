@@ -2,37 +2,44 @@
 
 Model, per output j (physical units of d)::
 
-    d_j(x) = b_j + Phi_j(x) . w_j + e,   Phi_j = [y_std_j phi_j(x) ; psi_j(x)]   (M + D features)
+    d_j(x) = mu_j(x) + phi(x) . w_j + e,    phi(x) = cos(Omega z + beta)   (D features, shared by every output)
 
-* phi_j: the whitened Nystrom features L_m^-1 k_j(Z_j, x) of the offline sparse model
-  (:mod:`gpnft.gp.sparse`), with prior N(m_off, S_off) = its VFE posterior ("the offline model
-  as prior"), b_j = y_mean_j. Absent in a cold start (M = 0, b_j = 0).
-* psi_j: D = ``gp.budget`` random Fourier features (Rahimi & Recht 2007; the sparse-spectrum GP
-  of Lazaro-Gredilla et al. 2010) of an RBF kernel on the same standardised inputs,
-  psi = s sqrt(2/D) cos(Omega_j z + beta), Omega ~ N(0, diag(l_j^-2)) seeded by ``gp.seed``;
-  prior N(0, I). s = ``gp.online_signal_std``; l_j = the offline length-scales of output j (or
-  ``gp.online_length_scale``); a cold start uses raw SI inputs and ``gp.cold_length_scale``.
+* mu_j, v_j: the offline sparse model's predictive mean and variance (:mod:`gpnft.gp.sparse`),
+  fixed ("the offline model as prior"); mu = v = 0 in a cold start.
+* phi: D = ``gp.budget`` random Fourier features (Rahimi & Recht 2007; the sparse-spectrum GP of
+  Lazaro-Gredilla et al. 2010) on the standardised inputs z, **one set for all outputs**, so one
+  covariance serves every output. Omega's rows are drawn, seeded by ``gp.seed``, from the
+  outputs' RBF spectra in turn (row i from output i mod n: N(0, diag(l_j^-2)), l_j the offline
+  length-scales of output j): the implied kernel of the online part is the mean of the
+  outputs' kernels. ``gp.online_length_scale`` sets one length-scale for every input instead;
+  a cold start uses raw SI inputs and ``gp.cold_length_scale``.
+* w_j ~ N(0, a^2 I) with a^2 = 2 s^2 / D, s = ``gp.online_signal_std`` (prior variance of the
+  online part s^2 at every input); one covariance P (D, D), weights W (D, n).
 * e: label noise ``gp.online_noise_std``^2 (the labels are exact simulation quantities; this
-  is a floor that keeps the filter well conditioned). The offline kernel's part that the
-  inducing points cannot represent, v0 = y_std^2 (c + noise - |phi|^2), is added to the
-  predictive variance (as in DTC/VFE) but not to the update's noise: far from the offline
-  data (v0 -> prior variance) the Fourier part must still learn at full gain.
+  is a floor that keeps the filter well conditioned).
 
-Calibration: the predictive variance also adds r_j, the running mean (weight 1 - lam) of the
-squared error of the model's own prediction of each new label, so that +-2 sigma also covers
-what the weights cannot know: d moving between the step a label comes from and the step that
-is predicted (``calibrate = False`` turns this off).
+Predictive variance: v_j(x) + phi^T P phi + noise^2 + r_j, r_j the running mean (weight 1 - lam)
+of the squared error of the model's own prediction of each new label (calibration: d moves
+between the step a label comes from and the step that is predicted). ``variance_every`` = k
+recomputes the offline part v_j every k steps and holds it in between (the online part is
+recomputed every step).
 
 Learning (a Kalman filter on the weights, as in incremental sparse-spectrum GP regression,
 Gijsberts & Metta 2013, with forgetting): at step k + 1 the exact label of step k,
-d_k = q''_k - H0(q_k)^-1 u_k, is formed from StepInput only (q''_k is ``x.qdd_last`` at
-step k + 1; H0_k and u_k are copied after step k), paired with step k's input (its q'' slot
-set to q''_k, as in the offline data), and used for every prediction from step k + 1 on.
-Before each update the weights relax towards their prior, w <- w0 + sqrt(lam)(w - w0),
-P <- lam P + (1 - lam) P0 (lam = ``gp.forgetting``; an Ornstein-Uhlenbeck weight process whose
-stationary law is the prior, so P stays bounded by max(P, P0)), then the rank-one Bayesian
-update with the label. Per step: two feature evaluations, O((M + D) F + (M + D)^2) per output,
-all outputs batched; the size never grows.
+d_k = q''_k - H0(q_k)^-1 u_k, is formed from StepInput only (q''_k is ``x.qdd_last`` at step
+k + 1; H0_k and u_k are copied after step k), paired with step k's input (its q'' slot set to
+q''_k, as in the offline data), and used for every prediction from step k + 1 on. Before each
+update the weights relax towards their prior, W <- W0 + sqrt(lam)(W - W0), P <- lam P + (1 - lam) P0
+(lam = ``gp.forgetting``; an Ornstein-Uhlenbeck weight process whose stationary law is the prior,
+so P stays bounded by max(P, P0)), then the rank-one Bayesian update with the label, one for
+every output (same features and noise).
+
+Per step: one matrix-vector product gives the offline kernel vectors and the Fourier arguments
+together; the state is stored as P = P0 + alpha Dh and W = W0 + b Wh with scalars alpha, b
+carrying the forgetting, so forgetting costs two float multiplications and the update is one
+symmetric rank-one BLAS update of Dh (D, D) and one rank-one update of Wh (D, n). O(D^2 + D n)
+per step whatever n, plus two evaluations of the offline predictor's mean (O(n M F)) and its
+variance (O(n M^2)) every ``variance_every`` steps.
 """
 
 from __future__ import annotations
@@ -43,12 +50,21 @@ import time
 from pathlib import Path
 
 import numpy as np
+from scipy.linalg.blas import dgemv, dger, dsymv, dsyr
 from scipy.linalg.lapack import dposv
 
 from ..controllers.base import StepInput
 from ..errors import DataError
 from .features import FeatureWriter, feature_names
 from .sparse import SparseGP
+
+RESCALE_BELOW = 1e-100  # fold the forgetting scalars into the arrays before they underflow
+
+
+def spectral_rows(rng: np.random.Generator, D: int, length_scales: np.ndarray) -> np.ndarray:
+    """Omega (D, F): row i ~ N(0, diag(l_{i mod n}^-2)) for length-scales (n, F)."""
+    omega = rng.standard_normal((D, length_scales.shape[1]))
+    return omega / length_scales[np.arange(D) % len(length_scales)]
 
 
 class OnlineGP:
@@ -86,23 +102,24 @@ class OnlineGP:
             if len(prior.x_mean) != F or len(prior.outputs) != n:
                 raise DataError(f"{source}: the prior model's inputs/outputs do not match the scenario's gp.features/axes")
             self.x_mean, self.x_std = prior.x_mean.copy(), prior.x_std.copy()
-            self.b = prior.y_mean.copy()
             if length_scale is None:
                 ls = np.stack([o.length_scale for o in prior.outputs])
             else:
-                ls = np.full((n, F), float(length_scale))
+                ls = np.full((1, F), float(length_scale))
         else:
-            self.x_mean, self.x_std, self.b = np.zeros(F), np.ones(F), np.zeros(n)
+            self.x_mean, self.x_std = np.zeros(F), np.ones(F)
             cl = [1.0] if cold_length_scale is None else list(cold_length_scale)
             if len(cl) not in (1, F):
                 raise DataError(f"{source}: gp.cold_length_scale needs 1 or {F} values (one per GP input), got {len(cl)}")
-            ls = np.broadcast_to(np.asarray(cl, float), (F,))[None, :].repeat(n, 0)
+            ls = np.broadcast_to(np.asarray(cl, float), (F,))[None, :]
         self.length_scale = ls
         rng = np.random.default_rng(self.seed)
-        omega = rng.standard_normal((self.D, F))
-        self.Omega = omega[None, :, :] / ls[:, None, :]  # (n, D, F)
+        self.Omega = spectral_rows(rng, self.D, ls)  # (D, F)
         self.beta = rng.uniform(0.0, 2.0 * math.pi, self.D)
-        self._build_prior()
+        self.amp2 = 2.0 * self.signal_std**2 / self.D  # a^2: prior variance of each weight
+        self.W0 = np.zeros((self.D, n))
+        self.P0 = self.amp2 * np.eye(self.D)
+        self.reset_state()
         self.meta = {
             "method": "online",
             "features": self.features,
@@ -112,37 +129,29 @@ class OnlineGP:
             **({"scenario": prior.meta.get("scenario")} if prior is not None else {}),
         }
 
-    # ---- prior and state
-
-    def _build_prior(self) -> None:
-        n, D = self.n, self.D
-        p = self.prior
-        M = p.M if p is not None else 0
-        self.M = M
-        T = M + D
-        self.w0 = np.zeros((n, T))
-        self.P0 = np.zeros((n, T, T))
-        self.P0[:, M:, M:] = np.eye(D)
-        self.Linv = np.zeros((n, M, M))
-        self.scale = np.ones((n, T))  # y_std for the Nystrom features, 1 for the Fourier features
-        self.nys_prior = np.zeros(n)  # y_std^2 (c + noise)
-        if p is not None:
-            from scipy.linalg import solve_triangular
-
-            for j, o in enumerate(p.outputs):
-                m = len(o.Z)
-                self.w0[j, :m] = o.weights_mean
-                self.P0[j, :m, :m] = o.weights_cov
-                self.Linv[j, :m, :m] = solve_triangular(o.L, np.eye(m), lower=True)
-                self.scale[j, :M] = p.y_std[j]
-                self.nys_prior[j] = p.y_std[j] ** 2 * (o.constant + o.noise)
-        self.reset_state()
+    # ---- state: W = W0 + b Wh, P = P0 + alpha Dh (Dh's upper triangle holds it)
 
     def reset_state(self) -> None:
         """Weights back to the prior (a new run starts from what the prior knows)."""
-        self.w = self.w0.copy()
-        self.P = self.P0.copy()
+        D, n = self.D, self.n
+        self._Wh = np.zeros((D, n), order="F")
+        self._Dh = np.zeros((D, D), order="F")
+        self._P0f = np.asfortranarray(self.P0)
+        self._plain = not np.any(self.W0) and np.array_equal(self.P0, self.amp2 * np.eye(D))
+        self._b = 1.0
+        self._alpha = 1.0
         self.labels = 0
+
+    @property
+    def W(self) -> np.ndarray:
+        """Posterior mean of the weights (D, n)."""
+        return self.W0 + self._b * self._Wh
+
+    @property
+    def P(self) -> np.ndarray:
+        """Posterior covariance of each output's weights (D, D), shared by every output."""
+        U = np.triu(self._Dh)
+        return self.P0 + self._alpha * (U + np.triu(U, 1).T)
 
     # ---- per-step buffers
 
@@ -153,160 +162,173 @@ class OnlineGP:
         self._buffers()
 
     def _buffers(self) -> None:
-        n, F, T, M, D = self.n, self.F, self.M + self.D, self.M, self.D
+        n, F, D = self.n, self.F, self.D
         self._writer = FeatureWriter(self.features, n, self.phase_periods)
         self._qdd_slices = [sl for sl, attr in self._writer.vector_plan if attr == "qdd_last"]
-        if self.prior is not None:
-            self.prior.prepare(n)
-        self._buffers_ready = True
-        self._feat = np.zeros(F)  # current raw input
-        self._feat_prev = np.zeros(F)  # step k's raw input, waiting for its label
-        self._z = np.zeros(F)
-        self._Phi = np.zeros((n, T))
-        self._Phi3 = self._Phi[:, :, None]
-        self._phi = self._Phi[:, :M]  # view: Nystrom part
-        self._psi = self._Phi[:, M:]  # view: Fourier part
-        self._psi3 = self._psi[:, :, None]
-        self._phi3 = self._phi[:, :, None]
-        self._z3 = np.zeros((1, F, 1))
-        self._g = np.zeros((n, T))
-        self._g3 = self._g[:, :, None]
-        self._gT3 = self._g[:, None, :]
-        self._outer = np.zeros((n, T, T))
-        self._v0 = np.zeros(n)
-        self._q = np.zeros(n)
-        self._tmp = np.zeros(n)
+        p = self.prior
+        # one (rows, 2F + 1) matrix on u = [x - x_mean, (x - x_mean)^2, 1]: the prior's log-kernel rows
+        # (gpnft.gp.sparse.SparseGP.prepare), then the Fourier arguments Omega (x - x_mean) / x_std + beta
+        fourier = np.zeros((D, 2 * F + 1))
+        fourier[:, :F] = self.Omega / self.x_std
+        fourier[:, 2 * F] = self.beta
+        if p is not None:
+            p.prepare(n)
+            rows = len(p._W)
+            self._Wu = np.vstack([p._W, fourier])
+            self._P_sp, self._P_mean = p._P, p._P_mean
+            self._prior_s = p._prior_s
+        else:
+            rows = 0
+            self._Wu = fourier
+        self._u = np.zeros(2 * F + 1)
+        self._u[2 * F] = 1.0
+        self._centred, self._centred_sq = self._u[:F], self._u[F : 2 * F]
+        self._args = np.zeros(rows + D)
+        self._logk = self._args[:rows]
+        self._phi = self._args[rows:]  # (D,) the shared features of the current input
+        if p is not None:
+            M = p.M
+            self._kfull3 = self._logk.reshape(n, M + 1, 1)
+            self._out3 = np.zeros((n, M + 1, 1))
+            self._mean_row3 = self._out3[:, :1, :]
+            self._mu_off = self._out3[:, 0, 0]  # (n,) view: offline mean
+            self._w3 = self._out3[:, 1:, :]
+            self._wrow3 = self._out3[:, 1:, 0][:, None, :]
+            self._v11 = np.zeros((n, 1, 1))
+            self._v1 = self._v11[:, 0, 0]
+        self._v_off = np.zeros(n)
+        self._feat = np.zeros(F)
+        self._g = np.zeros(D)  # P phi at the current input
+        self._on = np.zeros(n)  # phi . W
+        self._mean_lab = np.zeros(n)  # the prediction of the pending label
         self._res = np.zeros(n)
-        self._gw = np.zeros((n, T))
-        self._res_col = self._res[:, None]
-        self._q_col = self._q[:, None]
-        self._P0s = (1.0 - self.forgetting) * self.P0
-        self._scale_nys = self.scale[:, :M].copy()
-        self._sqrt_lam = math.sqrt(self.forgetting)
-        self._rff_amp = self.signal_std * math.sqrt(2.0 / D)
-        self._noise2 = self.noise_std**2
+        self._e2 = np.zeros(n)
         self._H = np.zeros((n, n), order="F")
-        self._Hk = np.zeros((n, n))
-        self._u = np.zeros(n)
         self._ub = np.zeros((n, 1), order="F")
         self._label = np.zeros(n)
-        self._innov2 = self.calibration0.copy()  # running mean of squared one-step errors (the calibration term)
-        self._e2 = np.zeros(n)
+        self._innov2 = self.calibration0.copy()
+        self._sqrt_lam = math.sqrt(self.forgetting)
+        self._noise2 = self.noise_std**2
         self._pending = False
-        self._have_prev = False
         self._step = 0
-        cap = self.capacity
-        self._series = np.full((cap, 3), np.nan)
+        self._buffers_ready = True
+        self._series = np.full((self.capacity, 3), np.nan)
 
-    def _features(self, raw: np.ndarray) -> None:
-        """Phi (n, T) and the unrepresented variance v0 (n,) at a raw input (F,)."""
-        z = self._z
-        np.subtract(raw, self.x_mean, out=z)
-        z /= self.x_std
-        if self.M:
-            # Nystrom part: phi = L^-1 k(Z, x), scaled to physical units
-            self.prior.kernel_vectors(raw)
-            np.matmul(self.Linv, self.prior._k3, out=self._phi3)
-            np.einsum("ij,ij->i", self._phi, self._phi, out=self._tmp)
-            np.subtract(self.prior._var_prior, self._tmp, out=self._v0)
-            np.maximum(self._v0, 0.0, out=self._v0)
-            self._v0 *= self.prior._ysd2
-            self._phi *= self._scale_nys
+    def _features(self, raw: np.ndarray, variance: bool) -> None:
+        """phi, the offline mean mu_off (n,) and (if ``variance``) v_off (n,) at a raw input (F,)."""
+        c = self._centred
+        np.subtract(raw, self.x_mean, out=c)
+        np.multiply(c, c, out=self._centred_sq)
+        np.matmul(self._Wu, self._u, out=self._args)
+        np.cos(self._phi, out=self._phi)
+        if self.prior is None:
+            return
+        np.exp(self._logk, out=self._logk)
+        if variance:
+            np.matmul(self._P_sp, self._kfull3, out=self._out3)
+            np.matmul(self._wrow3, self._w3, out=self._v11)
+            np.subtract(self._prior_s, self._v1, out=self._v_off)
+            np.maximum(self._v_off, 0.0, out=self._v_off)
         else:
-            self._v0[:] = 0.0
-        self._z3[0, :, 0] = z
-        np.matmul(self.Omega, self._z3, out=self._psi3)
-        self._psi += self.beta
-        np.cos(self._psi, out=self._psi)
-        self._psi *= self._rff_amp
-
-    def _predict(self, mean_out: np.ndarray, var_out: np.ndarray) -> None:
-        np.einsum("ij,ij->i", self._Phi, self.w, out=mean_out)
-        mean_out += self.b
-        np.matmul(self.P, self._Phi3, out=self._g3)
-        np.einsum("ij,ij->i", self._Phi, self._g, out=self._q)
-        np.add(self._v0, self._q, out=var_out)
-        var_out += self._noise2
-        if self.calibrate:
-            var_out += self._innov2
-        np.maximum(var_out, 0.0, out=var_out)
-
-    def _update(self) -> None:
-        """Forgetting, then the rank-one Bayesian update with the pending label at the pending input."""
-        lam = self.forgetting
-        if lam < 1.0:
-            self.w -= self.w0
-            self.w *= self._sqrt_lam
-            self.w += self.w0
-            self.P *= lam
-            self.P += self._P0s
-        self._features(self._feat_prev)
-        g, s_, res = self._g, self._q, self._res
-        np.matmul(self.P, self._Phi3, out=self._g3)  # g = P Phi
-        np.einsum("ij,ij->i", self._Phi, g, out=s_)
-        s_ += self._noise2  # innovation variance s = Phi^T P Phi + noise^2
-        np.einsum("ij,ij->i", self._Phi, self.w, out=res)
-        res += self.b
-        np.subtract(self._label, res, out=res)
-        np.multiply(res, res, out=self._e2)  # squared error of the prediction the model makes of this label
-        self._innov2 *= self.forgetting
-        self._e2 *= 1.0 - self.forgetting
-        self._innov2 += self._e2
-        res /= s_
-        np.multiply(g, self._res_col, out=self._gw)
-        self.w += self._gw  # w += P Phi (y - mean) / s
-        np.sqrt(s_, out=s_)
-        g /= self._q_col
-        np.matmul(self._g3, self._gT3, out=self._outer)
-        self.P -= self._outer  # P -= P Phi Phi^T P / s
-        self.labels += 1
+            np.matmul(self._P_mean, self._kfull3, out=self._mean_row3)
 
     def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
         t0 = time.perf_counter()
         if self._pending:
-            # label of the previous step: d_{k-1} = q''_{k-1} - H0_{k-1}^-1 u_{k-1}, all from StepInput
-            self._H[:] = self._Hk
-            self._ub[:, 0] = self._u
-            dposv(self._H, self._ub, lower=0, overwrite_a=1, overwrite_b=1)
-            np.subtract(x.qdd_last, self._ub[:, 0], out=self._label)
-            for sl in self._qdd_slices:
-                self._feat_prev[sl] = x.qdd_last
-            self._update()
+            self._update(x)
         t1 = time.perf_counter()
         self._writer.write(x, self._feat)
-        self._feat_prev[:] = self._feat
-        self._features(self._feat)
+        every = self.variance_every
+        self._features(self._feat, every == 1 or self._step % every == 0)
         self._predict(mean_out, var_out)
         k = self._step
         if k < len(self._series):
-            self._series[k, 0] = self.M + self.D
+            self._series[k, 0] = self.D
             self._series[k, 1] = self.labels
             self._series[k, 2] = (t1 - t0) * 1e6
         self._step += 1
 
+    def _gain(self, mean_out: np.ndarray) -> float:
+        """At the current phi: mean_out = mu_off + phi . W, g = P phi; returns phi^T P phi."""
+        phi, g, on = self._phi, self._g, self._on
+        if self._plain:  # W0 = 0, P0 = a^2 I (the prior before any adopt_posterior)
+            dgemv(self._b, self._Wh, phi, beta=0.0, y=on, trans=1, overwrite_y=1)
+            np.multiply(phi, self.amp2, out=g)
+        else:
+            np.dot(phi, self.W0, out=on)
+            dgemv(self._b, self._Wh, phi, beta=1.0, y=on, trans=1, overwrite_y=1)
+            dsymv(1.0, self._P0f, phi, beta=0.0, y=g, overwrite_y=1)
+        dsymv(self._alpha, self._Dh, phi, beta=1.0, y=g, overwrite_y=1)
+        if self.prior is not None:
+            np.add(self._mu_off, on, out=mean_out)
+        else:
+            mean_out[:] = on
+        return float(np.dot(phi, g))
+
+    def _predict(self, mean_out: np.ndarray, var_out: np.ndarray) -> None:
+        q = self._gain(mean_out)
+        np.add(self._v_off, q + self._noise2, out=var_out)
+        if self.calibrate:
+            var_out += self._innov2
+
+    def _update(self, x: StepInput) -> None:
+        """Label of the previous step from StepInput, forgetting, then the rank-one update at that step's input."""
+        # d_k = q''_k - H0_k^-1 u_k (H0_k, u_k copied by after_step; q''_k is this step's qdd_last)
+        dposv(self._H, self._ub, lower=0, overwrite_a=1, overwrite_b=1)
+        res = self._res
+        np.subtract(x.qdd_last, self._ub[:, 0], out=res)
+        # forgetting: W - W0 and P - P0 scale by sqrt(lam) and lam (two floats)
+        lam = self.forgetting
+        self._alpha *= lam
+        self._b *= self._sqrt_lam
+        # step k's input with its q'' slot set to q''_k, as in the offline data
+        for sl in self._qdd_slices:
+            self._feat[sl] = x.qdd_last
+        self._features(self._feat, False)
+        s = self._gain(self._mean_lab) + self._noise2  # innovation variance phi^T P phi + noise^2
+        res -= self._mean_lab
+        # calibration: running mean of the squared error of the model's own prediction of this label
+        np.multiply(res, res, out=self._e2)
+        self._innov2 *= lam
+        self._e2 *= 1.0 - lam
+        self._innov2 += self._e2
+        # W += g res^T / s, P -= g g^T / s (g = P phi), shared by every output
+        dger(1.0 / (s * self._b), self._g, res, a=self._Wh, overwrite_a=1)
+        dsyr(-1.0 / (s * self._alpha), self._g, lower=0, a=self._Dh, overwrite_a=1)
+        self.labels += 1
+        if self._alpha < RESCALE_BELOW:
+            self._Dh *= self._alpha
+            self._alpha = 1.0
+        if self._b < RESCALE_BELOW:
+            self._Wh *= self._b
+            self._b = 1.0
+
     def after_step(self, x: StepInput, u: np.ndarray) -> None:
-        self._Hk[:] = x.H0
-        self._u[:] = u
+        self._H[:] = x.H0
+        self._ub[:, 0] = u
         self._pending = True
 
     # ---- batch prediction with the current weights (allocating; for tests and reports)
 
     def predict(self, Xq: np.ndarray, return_var: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """Mean (m, n) and variance (m, n) of d in physical units at raw inputs (m, F)."""
-        if not getattr(self, "_buffers_ready", False):
-            self._buffers()
         Xq = np.atleast_2d(np.asarray(Xq, float))
-        mean, var = np.zeros((len(Xq), self.n)), np.zeros((len(Xq), self.n))
-        raw = np.zeros(self.F)
-        for i, row in enumerate(Xq):
-            raw[:] = row
-            self._features(raw)
-            self._predict(mean[i], var[i])
-        return mean, var
+        Z = (Xq - self.x_mean) / self.x_std
+        Phi = np.cos(Z @ self.Omega.T + self.beta)
+        mean = Phi @ self.W
+        var = np.einsum("id,de,ie->i", Phi, self.P, Phi)[:, None] + self.noise_std**2
+        var = var + (self._innov2 if getattr(self, "_buffers_ready", False) else self.calibration0)[None, :]
+        if self.prior is not None:
+            m0, v0 = self.prior.predict(Xq)
+            mean, var = mean + m0, var + v0
+        return mean, np.broadcast_to(var, mean.shape).copy()
 
     def adopt_posterior(self) -> None:
         """Make the current weights the prior, so the next run starts from what this one learned."""
-        self.w0, self.P0 = self.w.copy(), self.P.copy()
+        self.W0, self.P0 = self.W, self.P
+        if getattr(self, "_buffers_ready", False):
+            self.calibration0 = self._innov2.copy()
+        self.reset_state()
 
     # ---- records
 
@@ -323,7 +345,7 @@ class OnlineGP:
     def info(self) -> dict:
         return {
             **self.meta,
-            "inducing_points": self.M,
+            "inducing_points": self.prior.M if self.prior is not None else 0,
             "fourier_features": self.D,
             "forgetting": self.forgetting,
             "signal_std": self.signal_std,
@@ -333,15 +355,16 @@ class OnlineGP:
         }
 
 
-ONLINE_FORMAT = "gpnft-gp-online/1"
-_ONLINE_NDIM = {"Omega": 3, "beta": 1, "x_mean": 1, "x_std": 1, "b": 1, "length_scale": 2, "w": 2, "P": 3, "calibration": 1}
+ONLINE_FORMAT = "gpnft-gp-online/2"
+OLD_ONLINE_FORMATS = ("gpnft-gp-online/1",)
+_ONLINE_NDIM = {"Omega": 2, "beta": 1, "x_mean": 1, "x_std": 1, "length_scale": 2, "W": 2, "P": 2, "calibration": 1}
 
 
 def save_online(model: OnlineGP, path: str | Path) -> Path:
     """Pickle-free .npz of an online GP's current state (its prior model under ``prior_*``)."""
     from ..files import json_default, write_npz
 
-    arrays = {k: getattr(model, k) for k in _ONLINE_NDIM if k != "calibration"}
+    arrays = {k: getattr(model, k) for k in ("Omega", "beta", "x_mean", "x_std", "length_scale", "W", "P")}
     arrays["calibration"] = model._innov2 if getattr(model, "_buffers_ready", False) else model.calibration0
     if model.prior is not None:
         arrays.update({f"prior_{k}": v for k, v in model.prior.arrays().items()})
@@ -364,6 +387,12 @@ def load_online(path: str | Path) -> OnlineGP:
     from .model import load_npz
     from .sparse import _SPARSE_NDIM, sparse_from_npz
 
+    meta = load_npz(path, {})[1]
+    if meta.get("format") in OLD_ONLINE_FORMATS:
+        raise DataError(
+            f"{path}: an online GP of an earlier gpnft ({meta['format']}, one feature set per output); its learned state "
+            f"does not carry over to {ONLINE_FORMAT}: run with its offline model as --model and learn again"
+        )
     a, meta = load_npz(path, _ONLINE_NDIM)
     if meta.get("format") != ONLINE_FORMAT:
         raise DataError(f"{path}: not a gpnft online GP model (format {meta.get('format')!r}, expected {ONLINE_FORMAT!r})")
@@ -388,15 +417,16 @@ def load_online(path: str | Path) -> OnlineGP:
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise DataError(f"{path}: online model metadata is incomplete ({exc})") from None
-    n, T = model.w.shape
-    shapes = {"Omega": model.Omega.shape, "beta": (model.D,), "x_mean": (model.F,), "x_std": (model.F,), "b": (n,)}
-    shapes.update({"length_scale": (n, model.F), "w": (n, T), "P": (n, T, T), "calibration": (n,)})
-    if any(a[k].shape != s for k, s in shapes.items()):
+    n, D, F = model.n, model.D, model.F
+    shapes = {"Omega": (D, F), "beta": (D,), "x_mean": (F,), "x_std": (F,), "W": (D, n), "P": (D, D), "calibration": (n,)}
+    if any(a[k].shape != s for k, s in shapes.items()) or a["length_scale"].shape[1:] != (F,):
         raise DataError(f"{path}: array shapes do not agree with each other or with the metadata")
-    for k in _ONLINE_NDIM:
-        if k != "calibration":
-            setattr(model, k, a[k].copy())
+    if not np.allclose(a["P"], a["P"].T, rtol=0, atol=1e-12 * max(1.0, float(np.abs(a["P"]).max()))):
+        raise DataError(f"{path}: array 'P' is not symmetric")
+    for k in ("Omega", "beta", "x_mean", "x_std", "length_scale"):
+        setattr(model, k, a[k].copy())
+    model.W0, model.P0 = a["W"].copy(), a["P"].copy()
     model.calibration0 = a["calibration"].copy()
+    model.reset_state()
     model.labels = int(meta.get("labels_used", 0))
-    model.adopt_posterior()
     return model
