@@ -8,7 +8,7 @@ from gpnft.errors import DataError
 from gpnft.gp.compensator import load_model, make_compensator
 from gpnft.gp.exact import train_gp
 from gpnft.gp.kernels import pivoted_cholesky_points
-from gpnft.gp.online import OnlineGP, load_online, save_online
+from gpnft.gp.online import OnlineGP
 from gpnft.gp.sparse import SparseGP, load_sparse, save_sparse
 
 
@@ -89,22 +89,6 @@ def online_model(model, forgetting=1.0, prior=True):
     return OnlineGP(p, *layout, budget=8, forgetting=forgetting, signal_std=0.7, noise_std=0.05)
 
 
-def feed(gp: OnlineGP, raws, H, us, qdds):
-    """Drive the per-step protocol; returns the predictions made at each step."""
-    gp.prepare(2)
-    out = []
-    for k, raw in enumerate(raws):
-        x = step_input(raw)
-        if k > 0:
-            x.qdd_last[:] = qdds[k - 1]
-        mu, var = np.zeros(2), np.zeros(2)
-        gp.predict_step(x, mu, var)
-        out.append((mu, var))
-        x.H0[:] = H[k]
-        gp.after_step(x, us[k])
-    return out
-
-
 def synthetic_steps(K, seed=4):
     rng = np.random.default_rng(seed)
     raws = rng.uniform(-1, 1, (K, 7))
@@ -114,75 +98,7 @@ def synthetic_steps(K, seed=4):
     return raws, H, us, qdds
 
 
-@pytest.mark.parametrize("prior", [True, False])
-def test_online_posterior_equals_batch_bayesian_regression(model, prior):
-    """No forgetting: after K steps the weights are the closed-form posterior of K - 1 labels
-    d_k = q''_k - H0_k^-1 u_k at step k's input with its q'' slot set to q''_k."""
-    K = 15
-    raws, H, us, qdds = synthetic_steps(K)
-    gp = online_model(model, prior=prior)
-    feed(gp, raws, H, us, qdds)
-    assert gp.labels == K - 1
-    ref = online_model(model, prior=prior)
-    ref._buffers()
-    Phi, Y = [], []
-    for k in range(K - 1):
-        raw = raws[k].copy()
-        raw[:2] = qdds[k]
-        ref._features(raw)
-        Phi.append(ref._Phi.copy())
-        Y.append(qdds[k] - np.linalg.solve(H[k], us[k]))
-    Phi, Y = np.array(Phi), np.array(Y)
-    s2 = ref.noise_std**2
-    for j in range(2):
-        P0inv = np.linalg.inv(ref.P0[j])
-        A = P0inv + Phi[:, j].T @ Phi[:, j] / s2
-        P = np.linalg.inv(A)
-        w = P @ (P0inv @ ref.w0[j] + Phi[:, j].T @ (Y[:, j] - ref.b[j]) / s2)
-        np.testing.assert_allclose(gp.w[j], w, rtol=1e-6, atol=1e-8)
-        np.testing.assert_allclose(gp.P[j], P, rtol=1e-6, atol=1e-9)
-
-
-def test_online_uses_no_future_information(model):
-    """The prediction at step k is the same whatever happens at and after step k."""
-    raws, H, us, qdds = synthetic_steps(12)
-    a = feed(online_model(model, 0.99), raws, H, us, qdds)
-    us2, qdds2 = us.copy(), qdds.copy()
-    us2[7:] += 5.0
-    qdds2[7:] -= 3.0
-    b = feed(online_model(model, 0.99), raws, H, us2, qdds2)
-    for k in range(8):  # label 7 (from u_7, q''_7) is first used at step 8
-        np.testing.assert_array_equal(a[k][0], b[k][0])
-    assert not np.allclose(a[9][0], b[9][0])
-
-
-def test_forgetting_relaxes_towards_the_prior(model):
-    """With no new labels the OU forgetting leaves the prior itself unchanged (stationary)."""
-    gp = online_model(model, forgetting=0.9)
-    gp.prepare(2)
-    w0, P0 = gp.w.copy(), gp.P.copy()
-    gp.w += 1.0
-    for _ in range(400):
-        gp.w -= gp.w0
-        gp.w *= np.sqrt(gp.forgetting)
-        gp.w += gp.w0
-        gp.P *= gp.forgetting
-        gp.P += gp._P0s
-    np.testing.assert_allclose(gp.w, w0, atol=1e-8)
-    np.testing.assert_allclose(gp.P, P0, atol=1e-12)
-
-
-def test_online_file_round_trip(model, tmp_path):
-    raws, H, us, qdds = synthetic_steps(20)
-    gp = online_model(model, 0.995)
-    feed(gp, raws, H, us, qdds)
-    save_online(gp, tmp_path / "o.npz")
-    back = load_online(tmp_path / "o.npz")
-    Xq = np.random.default_rng(5).uniform(-1, 1, (10, 7))
-    for a, b in zip(gp.predict(Xq), back.predict(Xq), strict=True):
-        np.testing.assert_allclose(b, a, rtol=1e-9, atol=1e-12)
-    back.prepare(2)  # a new run starts from what the saved one learned
-    np.testing.assert_array_equal(back.w, gp.w)
+# the online GP's filter, causality and files: tests/test_gp_online.py
 
 
 def test_online_cold_start_learns_on_the_arm(arm):

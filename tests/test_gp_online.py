@@ -14,7 +14,7 @@ LAYOUT = (["qdd", "qd", "q", "t"], ["j1", "j2"], None)
 @pytest.fixture(scope="module")
 def model():
     """An exact GP on a smooth 2-output function of the arm's 7 inputs (seeded, 150 points)."""
-    from gpnft.gp.model import train_gp
+    from gpnft.gp.exact import train_gp
 
     rng = np.random.default_rng(0)
     X = rng.uniform(-1.0, 1.0, (150, 7))
