@@ -92,8 +92,12 @@ def schema(
 
     from ..config.schema import scenario_schema
     from ..files import check_output_file, write_text
+    from ..gp.methods import GP_METHODS
 
-    text = json.dumps(scenario_schema(), indent=2) + "\n"
+    body = scenario_schema()
+    for name in ("GPConfig", "GPConfig.partial"):  # gp.method: the names of the GP-method registry
+        body["definitions"][name]["properties"]["method"].update(type="string", enum=list(GP_METHODS))
+    text = json.dumps(body, indent=2) + "\n"
     if out is None:
         typer.echo(text, nl=False)
         return

@@ -220,7 +220,7 @@ class GPConfig:
     # speed and online learning (docs/gp-speed.md)
     # hyperparameters on this many points; 0 = all
     fit_points: int = field(default=300, metadata=_check(within(0, MAX_GP_POINTS, lo_open=False)))
-    method: Literal["exact", "sparse"] = "exact"  # per-step predictor of gp-nfttsm
+    method: str = "sparse"  # per-step predictor of gp-nfttsm: a name in gpnft/gp/methods.py (exact, sparse, online)
     # M, inducing points per output (sparse, online)
     size: int = field(default=100, metadata=_check(within(1, MAX_GP_POINTS, lo_open=False)))
     online: bool = False  # learn from each step's label d_k during the run

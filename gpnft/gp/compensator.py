@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..config import Scenario
-from ..errors import DataError, GpnftError
+from ..errors import DataError
 
 
 def load_model(path: str | Path):
@@ -25,18 +25,14 @@ def load_model(path: str | Path):
 
 
 def make_compensator(scenario: Scenario, model_path):
-    """``gp.method`` exact | sparse (``gp.size`` = M) and ``gp.online``; see docs/gp-speed.md.
+    """The compensator of ``gp-nfttsm``: the scenario's GP method (gpnft/gp/methods.py) on a model.
 
-    ``model_path``: a model file, a loaded model (GPModel, SparseGP, OnlineGP) or None.
-
-    Online with a model uses the model's sparse posterior (M = ``gp.size``) as prior; online
-    without one is a cold start.
+    ``model_path``: a model file, a loaded model (GPModel, SparseGP, OnlineGP) or None. A saved
+    online GP continues learning from its saved state, whatever ``gp.method`` says.
     """
-    from .exact import GPModel
+    from . import methods
     from .online import OnlineGP
-    from .sparse import SparseGP
 
-    g = scenario.gp
     model = None
     if model_path is not None:
         given = not isinstance(model_path, (str, Path))  # a model object (Python API), not a file
@@ -46,31 +42,7 @@ def make_compensator(scenario: Scenario, model_path):
         if isinstance(model, OnlineGP):
             if model.prior is not None:
                 model.prior.check_compatible(scenario, str(model_path))
-            model.variance_every = g.variance_every
+            model.variance_every = scenario.gp.variance_every
             return model
         model.check_compatible(scenario, str(model_path))
-    elif not g.online:
-        raise GpnftError("controller 'gp-nfttsm' needs a trained model: pass --model MODEL.npz (or set gp.online: true)")
-    if g.online:
-        prior = SparseGP.from_exact(model, g.size) if isinstance(model, GPModel) else model
-        comp = OnlineGP(
-            prior,
-            g.features,
-            scenario.axes,
-            g.phase_periods,
-            budget=g.budget,
-            forgetting=g.forgetting,
-            signal_std=g.online_signal_std,
-            noise_std=g.online_noise_std,
-            length_scale=g.online_length_scale,
-            cold_length_scale=g.cold_length_scale,
-            seed=g.seed,
-            capacity=int(round(scenario.simulation.duration / scenario.simulation.dt)),
-            source=scenario.source,
-        )
-    elif g.method == "sparse" and isinstance(model, GPModel):
-        comp = SparseGP.from_exact(model, g.size)
-    else:
-        comp = model
-    comp.variance_every = g.variance_every
-    return comp
+    return methods.build(scenario, model)

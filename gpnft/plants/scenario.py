@@ -12,6 +12,7 @@ from ..config import Scenario, parse_scenario, read_raw, scenarios, set_override
 from ..config.distributions import validate_draws
 from ..errors import GpnftError
 from ..files import atomic_path
+from ..gp.methods import check_method
 from .kinds import PLANT_KINDS
 
 
@@ -27,6 +28,7 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
     if kind is not None and kind.check is not None:
         sc = kind.check(sc, info)
     validate_draws(sc, source)
+    check_method(sc)
     return sc
 
 

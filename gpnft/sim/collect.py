@@ -149,6 +149,7 @@ def collect(
     """
     from ..controllers import NFTTSM
     from ..gp.exact import train_gp
+    from ..gp.methods import offline_predictor
     from .runner import make_controller
 
     steps = int(round(sc.simulation.duration / sc.simulation.dt))
@@ -174,7 +175,7 @@ def collect(
                 log=log,
                 fit_points=sc.gp.fit_points,
             )
-            ctrl = NFTTSM(sc.controllers.nfttsm, compensator=gp, name="gp-nfttsm")
+            ctrl = NFTTSM(sc.controllers.nfttsm, compensator=offline_predictor(sc, gp), name="gp-nfttsm")
             ds = collect_rollout(sc, samples, seed, ctrl, progress=bar(steps, f"round {r} (gp-nfttsm)"))
             history.append("gp-nfttsm")
         ds.meta["rounds"] = history

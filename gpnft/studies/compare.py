@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 from ..config import Scenario
 from ..errors import GpnftError
 from ..files import write_json, write_text
+from ..gp.methods import method_of
 from ..plants.base import Plant
 from ..sim.bound import verdict
 from ..sim.metrics import METRIC_COLUMNS, markdown_table
@@ -25,7 +26,7 @@ def default_controllers(sc: Scenario, has_model: bool) -> tuple[list[str], list[
     """Controllers that apply to the scenario, and notes on those skipped."""
     names, skipped = [], []
     for name in ("gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid"):
-        if name == "gp-nfttsm" and not has_model and not sc.gp.online:  # online: a cold start needs none
+        if name == "gp-nfttsm" and not has_model and method_of(sc).needs_model:  # online: a cold start needs none
             skipped.append("gp-nfttsm skipped: it needs a trained model (--model MODEL.npz)")
             continue
         if name in ("eso-ntsm", "anftsm") and getattr(sc.controllers, name.replace("-", "_")) is None:

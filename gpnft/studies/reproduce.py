@@ -29,6 +29,7 @@ def _loader(quick: bool):
     """load(name, overrides) of a shipped scenario, shortened for --quick."""
 
     def load(name: str, overrides: tuple[str, ...] = ()) -> Scenario:
+        overrides = ("gp.method=exact", *overrides)  # the paper's predictor (arm7 learns online: gp.online)
         sc = load_scenario(name, overrides)
         if not quick:
             return sc
