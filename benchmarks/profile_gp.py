@@ -17,10 +17,10 @@ import time
 import numpy as np
 import yaml
 
-from gpnft.config import load_scenario
-from gpnft.plant import Plant
-from gpnft.runner import make_controller
-from gpnft.simulate import simulate
+from gpnft.plants.base import Plant
+from gpnft.plants.scenario import load_scenario
+from gpnft.sim.loop import simulate
+from gpnft.sim.runner import make_controller
 
 
 def timed(ctrl, store: list[int]):

@@ -71,7 +71,9 @@ gp:
   features: [qdd, qd, q, t] # 3n + 1 = 22 inputs
   ard: true
   max_points: 1005
-  variance_every: 10        # the O(N^2) variance every 10 steps (7 outputs; exact predictor only)
+  variance_every: 10        # the offline variance every 10 steps (the online part's every step)
+  size: 30                  # inducing points per output of the offline prior: with online learning 30 do as well
+                            # as 100 (IAE within 0.6 % per joint, docs/gp-speed.md) at a third of the cost
   online: true              # learn d during the run, the offline GP as prior (docs/gp-speed.md). With 22 inputs
                             # the offline GP alone misses the targets (docs/your-own-robot.md); run it with
                             # --set gp.online=false, or with no model at all for a cold start
