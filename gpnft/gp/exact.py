@@ -210,12 +210,11 @@ def _optimise_output(task) -> tuple:
     from sklearn.gaussian_process import GaussianProcessRegressor
     from threadpoolctl import threadpool_limits
 
-    X, y, ard, noise_floor, restarts, random_state = task
+    X, y, ard, noise_floor, restarts, random_state, start = task
     t0, c0 = time.perf_counter(), time.process_time()
     F = X.shape[1]
-    gpr = GaussianProcessRegressor(
-        kernel=sklearn_kernel(F, ard, noise_floor), n_restarts_optimizer=restarts, random_state=random_state, normalize_y=False
-    )
+    kernel = sklearn_kernel(F, ard, noise_floor, start)
+    gpr = GaussianProcessRegressor(kernel=kernel, n_restarts_optimizer=restarts, random_state=random_state, normalize_y=False)
     with warnings.catch_warnings(record=True) as caught, threadpool_limits(1):
         # one BLAS thread: at a few hundred points, threads cost more than they give on shared cores
         warnings.simplefilter("always", ConvergenceWarning)
@@ -293,6 +292,11 @@ def train_options(
     return opts
 
 
+def warm_start_of(model: GPModel) -> list[dict]:
+    """A trained model's hyperparameters as ``train_gp(warm_start=...)`` takes them (JSON-able)."""
+    return [{"constant": o.constant, "length_scale": [float(v) for v in o.length_scale], "noise": o.noise} for o in model.outputs]
+
+
 def train_gp(
     X: np.ndarray,
     Y: np.ndarray,
@@ -307,6 +311,7 @@ def train_gp(
     fit_points: int | None = None,
     fit_subset: str = "pivoted",
     jobs: int | None = 1,
+    warm_start: list[dict] | None = None,
 ) -> GPModel:
     """Fit one GaussianProcessRegressor per output by maximum marginal likelihood.
 
@@ -318,7 +323,9 @@ def train_gp(
     likelihood evaluation instead of O(N^3)) and the GP is then conditioned on all points;
     None or 0: on the whole fitting part. ``fit_subset`` chooses those K points
     (:func:`hyper_subset`; default ``pivoted``, space filling). ``jobs``: outputs optimised at once in forked processes (one BLAS
-    thread each; None: one per core); the result does not depend on it.
+    thread each; None: one per core); the result does not depend on it. ``warm_start``: per output
+    {"constant", "length_scale", "noise"} (standardised units, e.g. an earlier round's GP:
+    :func:`warm_start_of`) where the optimiser starts instead of c = 1, l = 1, w = 1e-2.
     """
     rng = np.random.default_rng(seed)
     if max_points is not None and len(X) > max_points:
@@ -339,7 +346,10 @@ def train_gp(
     outputs, scores = [], []
     t_all = time.perf_counter()
     seeds = [int(rng.integers(2**31)) for _ in meta["axes"]]  # drawn in order: the same for any ``jobs``
-    tasks = [(Xn[hyper], Yn[hyper, j], ard, noise_floor, restarts, seeds[j]) for j in range(len(meta["axes"]))]
+    starts = [(o["constant"], o["length_scale"], o["noise"]) for o in warm_start] if warm_start else [None] * len(meta["axes"])
+    if len(starts) != len(meta["axes"]):
+        raise GpnftError(f"warm_start has {len(starts)} outputs, the data {len(meta['axes'])}")
+    tasks = [(Xn[hyper], Yn[hyper, j], ard, noise_floor, restarts, seeds[j], starts[j]) for j in range(len(meta["axes"]))]
     fits = _optimise_all(tasks, jobs)
     for j, axis in enumerate(meta["axes"]):
         c, ls, w, lml, at_bounds, wall_s, cpu_s = next(fits)

@@ -12,11 +12,19 @@ def rbf(A: np.ndarray, B: np.ndarray, c: float) -> np.ndarray:
     return c * np.exp(-0.5 * cdist(A, B, "sqeuclidean"))
 
 
-def sklearn_kernel(F: int, ard: bool, noise_floor: float):
+def sklearn_kernel(F: int, ard: bool, noise_floor: float, start: tuple | None = None):
+    """c RBF(l) + white noise w; ``start`` = (c, l (F,), w) sets the optimiser's starting point (a warm
+    start, clipped into the bounds), else c = 1, l = 1, w = 1e-2."""
     from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
-    ls = np.ones(F) if ard else 1.0
-    return ConstantKernel(1.0, (1e-3, 1e4)) * RBF(ls, (1e-2, 1e3)) + WhiteKernel(1e-2, (noise_floor, 1e1))
+    if start is None:
+        c, ls, w = 1.0, (np.ones(F) if ard else 1.0), 1e-2
+    else:
+        c = float(np.clip(start[0], 1e-3, 1e4))
+        ls = np.clip(np.asarray(start[1], float), 1e-2, 1e3)
+        ls = ls if ard else float(np.exp(np.mean(np.log(ls))))
+        w = float(np.clip(start[2], noise_floor, 1e1))
+    return ConstantKernel(c, (1e-3, 1e4)) * RBF(ls, (1e-2, 1e3)) + WhiteKernel(w, (noise_floor, 1e1))
 
 
 def bound_name(message: str) -> str:

@@ -148,7 +148,7 @@ def collect(
     compensated loop really flies (the paper's Remark 4); the file keeps the last round.
     """
     from ..controllers import NFTTSM
-    from ..gp.exact import train_gp
+    from ..gp.exact import train_gp, warm_start_of
     from ..gp.methods import offline_predictor
     from .runner import make_controller
 
@@ -161,6 +161,7 @@ def collect(
         ctrl = make_controller(name, sc, model_path)
         ds = collect_rollout(sc, samples, seed, ctrl, progress=bar(steps, f"round 1 ({name})"))
         history = [name]
+        warm = None
         for r in range(2, (rounds or sc.collect.rounds) + 1):
             log(f"round {r}: training an intermediate GP on {len(ds.X)} points")
             gp = train_gp(
@@ -175,10 +176,13 @@ def collect(
                 log=log,
                 fit_points=sc.gp.fit_points,
             )
+            warm = warm_start_of(gp)
             ctrl = NFTTSM(sc.controllers.nfttsm, compensator=offline_predictor(sc, gp), name="gp-nfttsm")
             ds = collect_rollout(sc, samples, seed, ctrl, progress=bar(steps, f"round {r} (gp-nfttsm)"))
             history.append("gp-nfttsm")
         ds.meta["rounds"] = history
+        if warm is not None:  # the last intermediate GP's hyperparameters: a warm start for the final training
+            ds.meta["gp_warm_start"] = warm
     ds.meta["gp_defaults"] = {
         "ard": sc.gp.ard,
         "restarts": sc.gp.restarts,
