@@ -23,14 +23,14 @@ from gpnft.sim.loop import simulate
 from gpnft.sim.runner import make_controller
 
 
-def timed(ctrl, store: list[int]):
-    """Wrap ``ctrl.compute`` so that each call's duration (ns) is appended to ``store``."""
+def timed(ctrl, store: list[int], clock=time.perf_counter_ns):
+    """Wrap ``ctrl.compute`` so that each call's duration (ns of ``clock``) is appended to ``store``."""
     inner = ctrl.compute
 
     def compute(*a, **k):
-        t0 = time.perf_counter_ns()
+        t0 = clock()
         out = inner(*a, **k)
-        store.append(time.perf_counter_ns() - t0)
+        store.append(clock() - t0)
         return out
 
     ctrl.compute = compute
@@ -46,6 +46,7 @@ def main() -> None:
     ap.add_argument("--set", action="append", default=[], help="gp.FIELD=VALUE")
     ap.add_argument("--no-profile", action="store_true")
     ap.add_argument("--lines", type=int, default=25)
+    ap.add_argument("--repeat", type=int, default=1, help="timed runs; the percentiles pool every step")
     args = ap.parse_args()
     sc = load_scenario(args.config)
     changes = {}
@@ -69,15 +70,19 @@ def main() -> None:
         text = prof.output_text(unicode=False, color=False, show_all=False)
         print("\n".join(text.splitlines()[: args.lines]))
         print(f"(profiled run: {ro.steps / ro.wall_s:.0f} steps/s)")
-    ns: list[int] = []
-    ctrl = timed(make_controller(args.controller, sc, args.model), ns)
-    ro = simulate(sc, ctrl, plant=plant, duration=duration, record_scene=False)
-    us = np.array(ns[-ro.steps :]) / 1e3
-    p50, p99, mx = np.percentile(us, 50), np.percentile(us, 99), us.max()
-    print(
-        f"{sc.name}, {args.controller} {changes or ''}: {ro.steps / ro.wall_s:.0f} steps/s; controller compute per step "
-        f"p50 {p50:.1f} µs, p99 {p99:.1f} µs, max {mx:.0f} µs; p99 = {p99 / (sc.simulation.dt * 1e6):.3f} dt"
-    )
+    for name, clock in (("wall (perf_counter)", time.perf_counter_ns), ("thread CPU (thread_time)", time.thread_time_ns)):
+        ns: list[int] = []
+        rates = []
+        for _ in range(args.repeat):
+            ctrl = timed(make_controller(args.controller, sc, args.model), ns, clock)
+            ro = simulate(sc, ctrl, plant=plant, duration=duration, record_scene=False)
+            rates.append(ro.steps / ro.wall_s)
+        us = np.array(ns) / 1e3
+        p50, p99, mx = np.percentile(us, 50), np.percentile(us, 99), us.max()
+        print(
+            f"{sc.name}, {args.controller} {changes or ''}, {name}: {np.median(rates):.0f} steps/s; controller compute per step "
+            f"p50 {p50:.1f} µs, p99 {p99:.1f} µs, max {mx:.0f} µs; p99 = {p99 / (sc.simulation.dt * 1e6):.3f} dt"
+        )
 
 
 if __name__ == "__main__":

@@ -22,10 +22,11 @@ def fresh() -> dict:
 
 def test_every_golden_run_is_reproduced_to_its_printed_digits(fresh):
     golden = json.loads(GOLDEN.read_text())
-    assert sorted(fresh) == sorted(golden)
+    assert set(golden) <= set(fresh)  # a scenario may configure more controllers since; none may go
     diffs = [
         f"{run} {axis} {metric}: {value} != {golden[run]['axes'][axis][metric]}"
         for run, res in fresh.items()
+        if run in golden
         for axis, metrics in res["axes"].items()
         for metric, value in metrics.items()
         if value != golden[run]["axes"][axis][metric]

@@ -12,6 +12,7 @@ import typer.core
 
 from ..errors import GpnftError, one_line
 
+_MODEL_HELP = "GP model (.npz) for the controllers with a GP estimator (gp-nfttsm, gp-eso-ntsm, ...)"
 INTERRUPTED = "interrupted (Ctrl-C): outputs that had completed are kept, nothing partial was written"
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import typer
 
 from ..errors import GpnftError, Interrupted
-from .core import CONFIG_HELP, _check_int, _fail, _interrupted, _load, _Progress, app
+from .core import _MODEL_HELP, CONFIG_HELP, _check_int, _fail, _interrupted, _load, _Progress, app
 
 
 @app.command()
@@ -45,7 +45,7 @@ def sweep(
     grid: list[str] = typer.Option(..., "--grid", "-g", help="field.path=v1,v2,... (repeat for a Cartesian grid)"),
     out: Path = typer.Option(..., "--out", "-o", help="Output folder (sweep.csv)"),
     controller: str = typer.Option("nfttsm", "--controller", "-c"),
-    model: Path | None = typer.Option(None, "--model", "-m", help="GP model for gp-nfttsm"),
+    model: Path | None = typer.Option(None, "--model", "-m", help=_MODEL_HELP),
     set_: list[str] = typer.Option([], "--set", help="Fixed overrides for every run"),
     jobs: int = typer.Option(2, "--jobs", "-j", help="Local worker processes (1: in this process)"),
     scheduler: str | None = typer.Option(None, "--scheduler", help="Address of a running Dask scheduler, e.g. tcp://host:8786"),
@@ -119,7 +119,7 @@ def front(
     controllers: str = typer.Option("nfttsm,tde-nfttsm,eso-ntsm,anftsm,pid", "--controllers", help="Comma-separated names"),
     scales: str = typer.Option("0.25,0.5,1,2,4", "--scales", help="Multipliers of each controller's knob"),
     knob: list[str] = typer.Option([], "--knob", help="controller=knob, e.g. eso-ntsm=sigma (gpnft/studies/front.py)"),
-    model: Path | None = typer.Option(None, "--model", "-m", help="GP model for gp-nfttsm"),
+    model: Path | None = typer.Option(None, "--model", "-m", help=_MODEL_HELP),
     set_: list[str] = typer.Option([], "--set", help="Fixed overrides for every run"),
     jobs: int = typer.Option(2, "--jobs", "-j", help="Parallel processes"),
     quiet: bool = typer.Option(False, "--quiet", "-q"),
@@ -140,7 +140,7 @@ def front(
         names = [c.strip() for c in controllers.split(",") if c.strip()]
         for name in names:  # fail before any run: unknown names, a missing model or section
             make_controller(name, sc, model)
-        tasks, points = front_tasks(config, sc, names, parse_scales(scales), parse_knobs(knob), model, list(set_))
+        tasks, points = front_tasks(config, sc, names, parse_scales(scales), parse_knobs(knob, sc), model, list(set_))
         for t in tasks:
             _load(config, t[3])  # every scaled value validates before a worker starts
         t0 = time.perf_counter()

@@ -24,8 +24,8 @@ def load_model(path: str | Path):
     return loaders[fmt](path)
 
 
-def make_compensator(scenario: Scenario, model_path):
-    """The compensator of ``gp-nfttsm``: the scenario's GP method (gpnft/gp/methods.py) on a model.
+def make_compensator(scenario: Scenario, model_path, controller: str = "gp-nfttsm"):
+    """The GP estimate of ``controller`` (gp-nfttsm, ...): the scenario's GP method (gpnft/gp/methods.py) on a model.
 
     ``model_path``: a model file, a loaded model (GPModel, SparseGP, OnlineGP) or None. A saved
     online GP continues learning from its saved state, whatever ``gp.method`` says.
@@ -45,4 +45,4 @@ def make_compensator(scenario: Scenario, model_path):
             model.variance_every = scenario.gp.variance_every
             return model
         model.check_compatible(scenario, str(model_path))
-    return methods.build(scenario, model)
+    return methods.build(scenario, model, controller)

@@ -110,11 +110,11 @@ def offline_predictor(sc: Scenario, model) -> Any:
     return GP_METHODS[m.offline or m.name].build(sc, model)
 
 
-def build(sc: Scenario, model) -> Any:
-    """The compensator of ``gp-nfttsm`` for a scenario and a loaded model (or None)."""
+def build(sc: Scenario, model, controller: str = "gp-nfttsm") -> Any:
+    """The GP estimate of ``controller`` for a scenario and a loaded model (or None)."""
     m = method_of(sc)
     if model is None and m.needs_model:
-        raise GpnftError("controller 'gp-nfttsm' needs a trained model: pass --model MODEL.npz (or set gp.online: true)")
+        raise GpnftError(f"controller '{controller}' needs a trained model: pass --model MODEL.npz (or set gp.online: true)")
     comp = m.build(sc, model)
     comp.variance_every = sc.gp.variance_every
     return comp
