@@ -2,6 +2,7 @@
 intermediate GP ended, and loses nothing against the cold start."""
 
 import numpy as np
+import pytest
 
 from gpnft.gp.exact import train_gp
 from gpnft.gp.kernels import kernel_params, sklearn_kernel
@@ -18,15 +19,28 @@ def test_warm_start_sets_the_optimisers_starting_point():
     assert (c0, w0) == (1.0, 1e-2) and np.all(ls0 == 1.0)
 
 
-def test_warm_started_training_is_as_good_as_the_cold_start():
-    """The arm's two-round Algorithm 1 (3 s, 300 samples): the final GP trained from round 2's
-    hyperparameters has, per output, a log marginal likelihood at least the cold start's (within
-    0.1 % of its magnitude) and a held-out RMSE at most 5 % above it."""
+@pytest.fixture(scope="module")
+def two_rounds():
+    """The arm's two-round Algorithm 1 on a 3 s horizon, 300 samples."""
     sc = load_scenario("arm", ["simulation.duration=3.0", "collect.samples=300", "collect.rounds=2", "gp.fit_points=150"])
-    ds = collect(sc, sc.collect.samples, sc.collect.strategy, sc.collect.seed, log=lambda *_: None)
+    return collect(sc, sc.collect.samples, sc.collect.strategy, sc.collect.seed, log=lambda *_: None)
+
+
+def test_the_dataset_file_carries_the_warm_start_to_gpnft_train(two_rounds, tmp_path):
+    from gpnft.api import load_dataset, save_dataset, train_options
+
+    back = load_dataset(save_dataset(two_rounds, tmp_path / "d.npz"))
+    assert train_options(back)["warm_start"] == two_rounds.meta["gp_warm_start"]
+
+
+def test_warm_started_training_is_as_good_as_the_cold_start(two_rounds):
+    """The final GP trained from round 2's hyperparameters has, per output, a log marginal
+    likelihood at least the cold start's (within 0.1 % of its magnitude) and a held-out RMSE at
+    most 5 % above it."""
+    ds = two_rounds
     warm = ds.meta["gp_warm_start"]
     assert len(warm) == 2 and len(warm[0]["length_scale"]) == ds.X.shape[1]
-    opts = ds.meta["gp_defaults"]
+    opts = {k: v for k, v in ds.meta["gp_defaults"].items()}
     cold = train_gp(ds.X, ds.Y, ds.meta, seed=0, log=lambda *_: None, **opts)
     hot = train_gp(ds.X, ds.Y, ds.meta, seed=0, log=lambda *_: None, warm_start=warm, **opts)
     for a, b, sa, sb in zip(cold.outputs, hot.outputs, cold.meta["holdout"], hot.meta["holdout"], strict=True):

@@ -275,6 +275,8 @@ def train_options(
         "holdout": d.get("holdout", 0.2) if holdout is None else holdout,
         "noise_floor": d.get("noise_floor", 1e-6),
         "fit_points": d.get("fit_points", 300) if fit_points is None else fit_points,
+        # the collection's last intermediate GP (Algorithm 1, round >= 2): where the optimiser starts
+        "warm_start": dataset.meta.get("gp_warm_start"),
     }
     if not isinstance(opts["ard"], bool):
         raise GpnftError(f"ard: must be true or false, got {opts['ard']!r}")
@@ -347,8 +349,8 @@ def train_gp(
     t_all = time.perf_counter()
     seeds = [int(rng.integers(2**31)) for _ in meta["axes"]]  # drawn in order: the same for any ``jobs``
     starts = [(o["constant"], o["length_scale"], o["noise"]) for o in warm_start] if warm_start else [None] * len(meta["axes"])
-    if len(starts) != len(meta["axes"]):
-        raise GpnftError(f"warm_start has {len(starts)} outputs, the data {len(meta['axes'])}")
+    if len(starts) != len(meta["axes"]) or any(s is not None and len(s[1]) != F for s in starts):
+        raise GpnftError(f"warm_start: expected {len(meta['axes'])} outputs of {F} length-scales each")
     tasks = [(Xn[hyper], Yn[hyper, j], ard, noise_floor, restarts, seeds[j], starts[j]) for j in range(len(meta["axes"]))]
     fits = _optimise_all(tasks, jobs)
     for j, axis in enumerate(meta["axes"]):

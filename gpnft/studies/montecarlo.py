@@ -44,7 +44,7 @@ def _train_as_cli(ds):
     """``gpnft train DATA`` with its defaults: every option the dataset carries (gp_defaults), seed 0."""
     from ..gp.exact import train_gp
 
-    warm = ds.meta.get("gp_warm_start")  # the collection's last intermediate GP: the optimiser starts there
+    warm = ds.meta.get("gp_warm_start")  # the collection's last intermediate GP: the optimiser starts there (as gpnft train)
     return train_gp(ds.X, ds.Y, ds.meta, seed=0, log=_silent, warm_start=warm, **ds.meta.get("gp_defaults", {}))
 
 
