@@ -105,7 +105,10 @@ def test_collect_train_run_compare_end_to_end(tmp_path, arm_path):
     )
     assert res.exit_code == 0, res.output
     header = (tmp_path / "cmp" / "table.csv").read_text().splitlines()[0]
-    assert header == "controller,axis,IAE,ITAE,Tp,Tv,e_ss,ev_ss,effort_u2,max_abs_u,chattering,status"
+    assert header == (
+        "controller,axis,IAE,ITAE,Tp,Tv,e_ss,ev_ss,effort_u2,max_abs_u,chattering,status,"
+        "controller_us_p50,controller_us_p99,controller_p99_of_dt"
+    )
     rows = (tmp_path / "cmp" / "table.csv").read_text().splitlines()[1:]
     assert [r.split(",")[0] for r in rows[::2]] == ["gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid"]
     for c in ("gp-nfttsm", "nfttsm", "eso-ntsm", "anftsm", "pid"):
@@ -182,7 +185,7 @@ def test_sweep_grid_matches_single_runs(tmp_path, arm_path):
 def test_sweep_bad_value_is_one_line(tmp_path, arm_path):
     res = runner.invoke(app, ["sweep", str(arm_path), "-g", "controllers.nfttsm.alpha=1,-2", "--out", str(tmp_path)])
     assert res.exit_code == 2
-    assert res.output.strip() == f"error: {arm_path}: field 'controllers.nfttsm.alpha': must be > 0 (SPEC section 2-3 conditions)"
+    assert res.output.strip() == f"error: {arm_path}: field 'controllers.nfttsm.alpha': must be > 0 (docs/theory.md#law-25)"
 
 
 def test_uniform_collect_and_isotropic_train(tmp_path, arm_path):

@@ -120,6 +120,15 @@ def _load(config: Path, overrides: list[str], duration: float | None = None, dt:
     return load_scenario(config, ov)
 
 
+def _announce(sc) -> None:
+    """Once at the start of a run: what was done to a published MJCF model (servos converted, joints held)."""
+    if sc.plant.kind == "mjcf":
+        from ..plants.mjcf import inspect_model, model_options
+
+        for line in inspect_model(sc.plant.model, model_options(sc), sc.source).prep.lines():
+            typer.echo(line, err=True)
+
+
 class _Progress:
     """A typer progress bar fed with step counts."""
 

@@ -30,7 +30,7 @@ def bound(
     set_: list[str] = typer.Option([], "--set", help="Override any field, e.g. controllers.nfttsm.theta=0.6"),
     target: float | None = typer.Option(None, "--target", help="Also list the (θ, ψ) that give this T_max (s)"),
 ) -> None:
-    """The fixed-time bound T1, T2, T_max of law (25) (SPEC section 5) for the config's parameters."""
+    """The fixed-time bound T1, T2, T_max of law (25) (docs/theory.md#bound, eq. (26)) for the config's parameters."""
     from ..sim.bound import equal_theta_psi, fixed_time_bound, psi_for
 
     try:
@@ -91,13 +91,12 @@ def schema(
     import json
 
     from ..config.schema import scenario_schema
+    from ..controllers.registry import annotate_schema
     from ..files import check_output_file, write_text
-    from ..gp.methods import GP_METHODS
+    from ..gp import methods
+    from ..plants import kinds  # noqa: F401 - registers the plant kinds the schema lists
 
-    body = scenario_schema()
-    for name in ("GPConfig", "GPConfig.partial"):  # gp.method: the names of the GP-method registry
-        body["definitions"][name]["properties"]["method"].update(type="string", enum=list(GP_METHODS))
-    text = json.dumps(body, indent=2) + "\n"
+    text = json.dumps(methods.annotate_schema(annotate_schema(scenario_schema())), indent=2) + "\n"
     if out is None:
         typer.echo(text, nl=False)
         return

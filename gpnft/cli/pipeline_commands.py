@@ -13,6 +13,7 @@ from .core import (
     _MODEL_HELP,
     _SPAWN_HELP,
     CONFIG_HELP,
+    _announce,
     _check_int,
     _fail,
     _live_target,
@@ -46,6 +47,7 @@ def run(
 
     try:
         sc = _load(config, set_, duration, dt)
+        _announce(sc)
         check_output_dir(out)
         plant = api.build_plant(sc)
         live = _live_target(connect, spawn)
@@ -91,6 +93,7 @@ def collect(
 
     try:
         sc = _load(config, set_)
+        _announce(sc)
         strategy = strategy or sc.collect.strategy
         if strategy not in ("rollout", "uniform"):
             _fail(f"--strategy: got '{strategy}', allowed: rollout, uniform")
@@ -181,11 +184,13 @@ def compare(
     """Run several controllers on one scenario: table.md, table.csv, per-controller metrics, compare.rrd."""
     from ..files import check_output_dir
     from ..sim.metrics import markdown_table
+    from ..sim.timing import budget_line
     from ..studies.compare import compare as run_compare
     from ..studies.compare import default_controllers
 
     try:
         sc = _load(config, set_, duration)
+        _announce(sc)
         check_output_dir(out)
         if controllers:
             names = [c.strip() for c in controllers.split(",") if c.strip()]
@@ -196,6 +201,8 @@ def compare(
         progress = lambda total, label: _Progress(total, label, quiet)  # noqa: E731
         results = run_compare(sc, names, out, model, record, progress, _live_target(connect, spawn))
         typer.echo(markdown_table([r.metrics for r in results]))
+        for note in filter(None, (budget_line(r.metrics) for r in results)):
+            typer.echo(note)
         typer.echo(f"wrote {out / 'table.md'}, {out / 'table.csv'}" + (f", {out / 'compare.rrd'}" if record else ""))
         if record and open_:
             open_viewer(out / "compare.rrd")

@@ -30,10 +30,6 @@ class GPMethod:
     offline: str | None = None  # the method data collection's GP rounds use instead (None: this one)
 
 
-def _steps(sc: Scenario) -> int:
-    return int(round(sc.simulation.duration / sc.simulation.dt))
-
-
 def _exact(sc: Scenario, model):
     return model
 
@@ -62,7 +58,7 @@ def _online(sc: Scenario, model):
         length_scale=g.online_length_scale,
         cold_length_scale=g.cold_length_scale,
         seed=g.seed,
-        capacity=_steps(sc),
+        capacity=sc.steps,
         source=sc.source,
     )
 
@@ -89,6 +85,15 @@ GP_METHODS: dict[str, GPMethod] = {
         ),
     )
 }
+
+
+def annotate_schema(schema: dict) -> dict:
+    """The scenario JSON Schema with ``gp.method``'s enum: the registry's names (the config layer,
+    below this one, cannot list them)."""
+    for name, d in schema.get("definitions", {}).items():
+        if name.split(".")[0] == "GPConfig" and "method" in d.get("properties", {}):
+            d["properties"]["method"].update(type="string", enum=list(GP_METHODS))
+    return schema
 
 
 def method_of(sc: Scenario) -> GPMethod:

@@ -17,7 +17,7 @@ import rerun.blueprint as rrb
 
 from ..config import Scenario
 from ..errors import GpnftError
-from ..sim.loop import Rollout
+from ..sim.loop import TIMING_SERIES, Rollout
 from .layout import blueprint
 from .scene import scene_eye
 from .style import DEFAULT_URL, LIVE_MIN_INTERVAL_S
@@ -69,7 +69,7 @@ class LiveRecording:
     ):
         self.url = url or DEFAULT_URL
         self.scenario, self.model, self.controllers = scenario, model, controllers
-        self._bp_args = (with_gp, [])
+        self._bp_args = (with_gp, [TIMING_SERIES])  # every run simulate makes carries its controller time
         self.rec = rr.RecordingStream(application_id, recording_id=_recording_id(scenario, controllers))
         if spawn:
             port = urlparse(self.url).port or 9876
@@ -152,8 +152,8 @@ class LiveRecording:
 
 
 def expects_gp(controller) -> bool:
-    """Whether a controller's run will carry a GP band (a compensator that describes itself)."""
-    return hasattr(getattr(controller, "compensator", None), "info")
+    """Whether a controller's run will carry a GP band (an estimator of d that describes itself)."""
+    return controller.estimator is not None and controller.estimator.info() is not None
 
 
 @dataclass(frozen=True)
