@@ -93,9 +93,10 @@ def schema(
     from ..config.schema import scenario_schema
     from ..controllers.registry import annotate_schema
     from ..files import check_output_file, write_text
+    from ..gp import methods
     from ..plants import kinds  # noqa: F401 - registers the plant kinds the schema lists
 
-    text = json.dumps(annotate_schema(scenario_schema()), indent=2) + "\n"
+    text = json.dumps(methods.annotate_schema(annotate_schema(scenario_schema())), indent=2) + "\n"
     if out is None:
         typer.echo(text, nl=False)
         return
