@@ -71,7 +71,7 @@ def main(argv: list[str]) -> int:
             put(out, f"{scen}/{name}", ro)
     for case, overrides in DIVERGING.items():
         put(out, f"arm/diverging/{case}", run(gpnft.load_scenario("arm", overrides), "nfttsm", duration=2.0))
-    sc = gpnft.load_scenario("arm", ["collect.rounds=2", "simulation.duration=0.5"])
+    sc = gpnft.load_scenario("arm", ["collect.rounds=2", "simulation.duration=0.5", "gp.method=exact"])
     data = gpnft.collect(sc, samples=40, seed=0, log=lambda *_: None)  # Algorithm 1 runs the loop too
     out["collect/X"], out["collect/Y"] = data.X, data.Y
     if len(argv) > 1:

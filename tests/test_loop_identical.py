@@ -21,6 +21,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 BASELINE_COMMIT = "46b182858480d36a39d2a8054d555ba708ff6087"  # the last commit before the restructure
 SCRIPT = ROOT / "tests" / "_loop_outputs.py"
+ONLINE = "gp-nfttsm/online/"  # runs of the online predictor (see the test)
 
 
 def _baseline(tmp: Path) -> Path:
@@ -64,8 +65,12 @@ def test_every_array_of_every_run_is_bit_identical(both):
     assert set(old) <= set(new)  # a scenario may configure more controllers now (arm7: eso-ntsm, anftsm)
     runs = {k.rsplit("/", 1)[0] for k in old if k.endswith("/status")}
     assert len(runs) >= 40 and any("gp-nfttsm/online" in r for r in runs) and any("encoder" in r for r in runs)
-    differ = [k for k in old if old[k].dtype != new[k].dtype or old[k].shape != new[k].shape]
-    differ += [k for k in old if k not in differ and not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind == "f")]
+    # The online GP is a different algorithm since issue 18 (one set of Fourier features shared by every
+    # output): its runs are run here but not compared; tests/test_gp_online.py checks it against batch
+    # Bayesian regression and the arm7 targets in test_published / the slow tests.
+    same = [k for k in old if ONLINE not in k]
+    differ = [k for k in same if old[k].dtype != new[k].dtype or old[k].shape != new[k].shape]
+    differ += [k for k in same if k not in differ and not np.array_equal(old[k], new[k], equal_nan=old[k].dtype.kind == "f")]
     assert differ == []
 
 
