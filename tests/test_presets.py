@@ -36,7 +36,10 @@ def test_every_preset_reproduces_the_pre_split_outputs_exactly():
     ref = np.load(REF)
     new = _script().runs(REF)
     assert sorted(new) == sorted(ref.files)
-    differ = [k for k in ref.files if not np.array_equal(ref[k], new[k], equal_nan=True)]
+    # the online GP is a different algorithm since issue 18 (features shared by the outputs): its runs
+    # are checked against batch Bayesian regression in test_gp_online.py, not against these arrays
+    same = [k for k in ref.files if "/online/" not in k]
+    differ = [k for k in same if not np.array_equal(ref[k], new[k], equal_nan=True)]
     assert not differ, differ
 
 
