@@ -21,7 +21,11 @@ import gpnft
 HORIZON = 0.4  # s
 SCENARIOS = ("arm", "arm_encoder")
 PRESETS = ("nfttsm", "gp-nfttsm", "tde-nfttsm", "oracle-nfttsm", "eso-ntsm", "anftsm", "pid")
-GP_VARIANTS = {"exact": ["gp.method=exact"], "sparse": ["gp.method=sparse", "gp.size=30"], "online": ["gp.online=true", "gp.size=30"]}
+GP_VARIANTS = {
+    "exact": ["gp.method=exact"],
+    "sparse": ["gp.method=sparse", "gp.size=30"],
+    "online": ["gp.online=true", "gp.size=30"],
+}
 FIELDS = ("q", "qd", "u", "s", "mu", "var")
 
 
