@@ -106,6 +106,11 @@ def _rows(args) -> dict:
             so, make_controller("gp-nfttsm", so, args.model)
         )
         rows[f"gp-nfttsm online cold start ({so.gp.budget} Fourier)"] = lambda: loop(so, make_controller("gp-nfttsm", so, None))
+        g = sc.gp  # the scenario's own gp section (e.g. arm7: online, M <= 30, offline variance every 10 steps)
+        mode = "online" if g.online else g.method
+        rows[f"gp-nfttsm as configured ({mode}, M <= {g.size}, variance every {g.variance_every})"] = lambda: loop(
+            sc, make_controller("gp-nfttsm", sc, args.model)
+        )
         gp = load_gp(args.model)
         rows[NAIVE] = lambda: loop(
             sc, NFTTSM(sc.controllers.nfttsm, compensator=SklearnCompensator(gp), name="naive"), args.naive_steps

@@ -210,12 +210,11 @@ def _optimise_output(task) -> tuple:
     from sklearn.gaussian_process import GaussianProcessRegressor
     from threadpoolctl import threadpool_limits
 
-    X, y, ard, noise_floor, restarts, random_state = task
+    X, y, ard, noise_floor, restarts, random_state, start = task
     t0, c0 = time.perf_counter(), time.process_time()
     F = X.shape[1]
-    gpr = GaussianProcessRegressor(
-        kernel=sklearn_kernel(F, ard, noise_floor), n_restarts_optimizer=restarts, random_state=random_state, normalize_y=False
-    )
+    kernel = sklearn_kernel(F, ard, noise_floor, start)
+    gpr = GaussianProcessRegressor(kernel=kernel, n_restarts_optimizer=restarts, random_state=random_state, normalize_y=False)
     with warnings.catch_warnings(record=True) as caught, threadpool_limits(1):
         # one BLAS thread: at a few hundred points, threads cost more than they give on shared cores
         warnings.simplefilter("always", ConvergenceWarning)
@@ -276,6 +275,8 @@ def train_options(
         "holdout": d.get("holdout", 0.2) if holdout is None else holdout,
         "noise_floor": d.get("noise_floor", 1e-6),
         "fit_points": d.get("fit_points", 300) if fit_points is None else fit_points,
+        # the collection's last intermediate GP (Algorithm 1, round >= 2): where the optimiser starts
+        "warm_start": dataset.meta.get("gp_warm_start"),
     }
     if not isinstance(opts["ard"], bool):
         raise GpnftError(f"ard: must be true or false, got {opts['ard']!r}")
@@ -293,6 +294,11 @@ def train_options(
     return opts
 
 
+def warm_start_of(model: GPModel) -> list[dict]:
+    """A trained model's hyperparameters as ``train_gp(warm_start=...)`` takes them (JSON-able)."""
+    return [{"constant": o.constant, "length_scale": [float(v) for v in o.length_scale], "noise": o.noise} for o in model.outputs]
+
+
 def train_gp(
     X: np.ndarray,
     Y: np.ndarray,
@@ -307,6 +313,7 @@ def train_gp(
     fit_points: int | None = None,
     fit_subset: str = "pivoted",
     jobs: int | None = 1,
+    warm_start: list[dict] | None = None,
 ) -> GPModel:
     """Fit one GaussianProcessRegressor per output by maximum marginal likelihood.
 
@@ -318,7 +325,9 @@ def train_gp(
     likelihood evaluation instead of O(N^3)) and the GP is then conditioned on all points;
     None or 0: on the whole fitting part. ``fit_subset`` chooses those K points
     (:func:`hyper_subset`; default ``pivoted``, space filling). ``jobs``: outputs optimised at once in forked processes (one BLAS
-    thread each; None: one per core); the result does not depend on it.
+    thread each; None: one per core); the result does not depend on it. ``warm_start``: per output
+    {"constant", "length_scale", "noise"} (standardised units, e.g. an earlier round's GP:
+    :func:`warm_start_of`) where the optimiser starts instead of c = 1, l = 1, w = 1e-2.
     """
     rng = np.random.default_rng(seed)
     if max_points is not None and len(X) > max_points:
@@ -339,7 +348,10 @@ def train_gp(
     outputs, scores = [], []
     t_all = time.perf_counter()
     seeds = [int(rng.integers(2**31)) for _ in meta["axes"]]  # drawn in order: the same for any ``jobs``
-    tasks = [(Xn[hyper], Yn[hyper, j], ard, noise_floor, restarts, seeds[j]) for j in range(len(meta["axes"]))]
+    starts = [(o["constant"], o["length_scale"], o["noise"]) for o in warm_start] if warm_start else [None] * len(meta["axes"])
+    if len(starts) != len(meta["axes"]) or any(s is not None and len(s[1]) != F for s in starts):
+        raise GpnftError(f"warm_start: expected {len(meta['axes'])} outputs of {F} length-scales each")
+    tasks = [(Xn[hyper], Yn[hyper, j], ard, noise_floor, restarts, seeds[j], starts[j]) for j in range(len(meta["axes"]))]
     fits = _optimise_all(tasks, jobs)
     for j, axis in enumerate(meta["axes"]):
         c, ls, w, lml, at_bounds, wall_s, cpu_s = next(fits)

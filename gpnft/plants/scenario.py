@@ -13,6 +13,7 @@ from ..config.distributions import validate_draws
 from ..controllers.registry import check_combinations
 from ..errors import GpnftError
 from ..files import atomic_path
+from ..gp.methods import check_method
 from .kinds import PLANT_KINDS
 
 
@@ -29,6 +30,7 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
         sc = kind.check(sc, info)
     validate_draws(sc, source)
     check_combinations(sc)
+    check_method(sc)
     return sc
 
 

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 from ..config import Scenario
 from ..errors import GpnftError
 from ..files import write_json, write_text
+from ..gp.methods import method_of
 from ..plants.base import Plant
 from ..sim.bound import verdict
 from ..sim.metrics import METRIC_COLUMNS, markdown_table
@@ -29,7 +30,7 @@ def default_controllers(sc: Scenario, has_model: bool) -> tuple[list[str], list[
     for spec in registry.CONTROLLERS.values():
         if not spec.compare_default:
             continue
-        if registry.needs_gp(spec) and not has_model and not sc.gp.online:  # online: a cold start needs none
+        if registry.needs_gp(spec) and not has_model and method_of(sc).needs_model:  # online: a cold start needs none
             skipped.append(f"{spec.name} skipped: it needs a trained model (--model MODEL.npz)")
             continue
         missing = registry.missing_section(spec, sc)
