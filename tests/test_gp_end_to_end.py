@@ -41,7 +41,8 @@ def test_gp_nfttsm_meets_the_arm_targets(arm3):
 def test_sparse_gp_in_the_closed_loop_equals_the_exact_gp(arm3):
     """gp.method: sparse runs the per-step sparse predictor; measured IAE within 9e-5 of the exact GP's."""
     sc, model = arm3
-    exact = gpnft.run(sc, "gp-nfttsm", model=model)
+    exact = gpnft.run(gpnft.load_scenario("arm", {**HORIZON, "gp.method": "exact"}), "gp-nfttsm", model=model)
+    assert exact.rollout.extras["gp"]["method"] != "sparse"
     sc_sparse = gpnft.load_scenario("arm", {**HORIZON, "gp.method": "sparse", "gp.size": 50})
     sparse = gpnft.run(sc_sparse, "gp-nfttsm", model=model)
     assert sparse.rollout.extras["gp"]["method"] == "sparse"

@@ -14,50 +14,34 @@ Old labels count less by a factor a per step: an exponentially weighted Bayesian
 
 import numpy as np
 import pytest
-from test_gp_fast import feed, model, online_model, synthetic_steps  # noqa: F401 - model is a fixture
-
-
-def _batch_posterior(ref, raws, H, us, qdds, lam):
-    K = len(raws)
-    ref._buffers()
-    Phi, Y = [], []
-    for k in range(K - 1):  # label k: q''_k - H0_k^-1 u_k at step k's input, its q'' slot set to q''_k
-        raw = raws[k].copy()
-        raw[:2] = qdds[k]
-        ref._features(raw)
-        Phi.append(ref._Phi.copy())
-        Y.append(qdds[k] - np.linalg.solve(H[k], us[k]))
-    Phi, Y = np.array(Phi), np.array(Y)
-    L = len(Y)
-    a = np.sqrt(lam)
-    idx = np.arange(L)
-    decay = a ** np.abs(idx[:, None] - idx[None, :])
-    out = []
-    for j in range(Y.shape[1]):
-        P0, w0, F = ref.P0[j], ref.w0[j], Phi[:, j]
-        Syy = decay * (F @ P0 @ F.T) + ref.noise_std**2 * np.eye(L)
-        Swy = (a ** (L - 1 - idx))[None, :] * (P0 @ F.T)
-        gain = np.linalg.solve(Syy, Swy.T).T
-        out.append((w0 + gain @ (Y[:, j] - ref.b[j] - F @ w0), P0 - gain @ Swy.T))
-    return out
+from test_gp_online import features, feed, labelled, model, online, steps  # noqa: F401 - model is a fixture
 
 
 @pytest.mark.parametrize("prior", [True, False])
 @pytest.mark.parametrize("lam", [0.9, 0.99])
 def test_online_forgetting_equals_exponentially_weighted_batch_regression(model, prior, lam):  # noqa: F811
+    """The shared-feature filter (weights W (D, n), covariance P (D, D), prior N(0, a² I) on the
+    residual d - μ_offline) after K steps, against the joint-Gaussian conditional above."""
     K = 25
-    raws, H, us, qdds = synthetic_steps(K, seed=7)
-    gp = online_model(model, forgetting=lam, prior=prior)
+    raws, H, us, qdds = steps(K, seed=7)
+    gp = online(model, forgetting=lam, prior=prior)
     feed(gp, raws, H, us, qdds)
     assert gp.labels == K - 1
-    ref = online_model(model, forgetting=lam, prior=prior)
-    for j, (w, P) in enumerate(_batch_posterior(ref, raws, H, us, qdds, lam)):
-        np.testing.assert_allclose(gp.w[j], w, rtol=1e-7, atol=1e-9)
-        np.testing.assert_allclose(gp.P[j], P, rtol=1e-7, atol=1e-10)
+    X, Y = labelled(raws, H, us, qdds, K)
+    Phi = features(gp, X)
+    mu0 = gp.prior.predict(X)[0] if prior else np.zeros_like(Y)
+    L, a = len(Y), np.sqrt(lam)
+    P0 = 2 * 0.7**2 / gp.D * np.eye(gp.D)
+    idx = np.arange(L)
+    Syy = a ** np.abs(idx[:, None] - idx[None, :]) * (Phi @ P0 @ Phi.T) + 0.05**2 * np.eye(L)
+    Swy = (a ** (L - 1 - idx))[None, :] * (P0 @ Phi.T)
+    gain = np.linalg.solve(Syy, Swy.T).T
+    np.testing.assert_allclose(gp.W, gain @ (Y - mu0), rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(gp.P, P0 - gain @ Swy.T, rtol=1e-7, atol=1e-10)
     # and forgetting matters: without it the same labels give other weights
-    plain = online_model(model, forgetting=1.0, prior=prior)
+    plain = online(model, forgetting=1.0, prior=prior)
     feed(plain, raws, H, us, qdds)
-    assert np.max(np.abs(plain.w - gp.w)) > 1e-3
+    assert np.max(np.abs(plain.W - gp.W)) > 1e-3
 
 
 def test_online_file_keeps_every_setting_and_refuses_other_formats(model, tmp_path):  # noqa: F811
@@ -66,10 +50,10 @@ def test_online_file_keeps_every_setting_and_refuses_other_formats(model, tmp_pa
     import json
 
     from gpnft.errors import DataError
-    from gpnft.gp.online import load_online, save_online
+    from gpnft.gp.online import ONLINE_FORMAT, load_online, save_online
 
-    raws, H, us, qdds = synthetic_steps(12, seed=3)
-    gp = online_model(model, forgetting=0.97)
+    raws, H, us, qdds = steps(12, seed=3)
+    gp = online(model, forgetting=0.97)
     feed(gp, raws, H, us, qdds)
     path = save_online(gp, tmp_path / "o.npz")
     back = load_online(path)
@@ -85,5 +69,5 @@ def test_online_file_keeps_every_setting_and_refuses_other_formats(model, tmp_pa
     with pytest.raises(DataError) as exc:
         load_online(tmp_path / "other.npz")
     assert str(exc.value) == (
-        f"{tmp_path / 'other.npz'}: not a gpnft online GP model (format 'gpnft-gp-sparse/1', expected 'gpnft-gp-online/1')"
+        f"{tmp_path / 'other.npz'}: not a gpnft online GP model (format 'gpnft-gp-sparse/1', expected {ONLINE_FORMAT!r})"
     )
