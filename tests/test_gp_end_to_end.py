@@ -42,7 +42,7 @@ def test_sparse_gp_in_the_closed_loop_equals_the_exact_gp(arm3):
     """gp.method: sparse runs the per-step sparse predictor; measured IAE within 9e-5 of the exact GP's."""
     sc, model = arm3
     exact = gpnft.run(gpnft.load_scenario("arm", {**HORIZON, "gp.method": "exact"}), "gp-nfttsm", model=model)
-    assert exact.rollout.extras["gp"]["method"] != "sparse"
+    assert exact.rollout.extras["gp"].get("method") != "sparse"
     sc_sparse = gpnft.load_scenario("arm", {**HORIZON, "gp.method": "sparse", "gp.size": 50})
     sparse = gpnft.run(sc_sparse, "gp-nfttsm", model=model)
     assert sparse.rollout.extras["gp"]["method"] == "sparse"
