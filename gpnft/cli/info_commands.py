@@ -30,7 +30,7 @@ def bound(
     set_: list[str] = typer.Option([], "--set", help="Override any field, e.g. controllers.nfttsm.theta=0.6"),
     target: float | None = typer.Option(None, "--target", help="Also list the (θ, ψ) that give this T_max (s)"),
 ) -> None:
-    """The fixed-time bound T1, T2, T_max of law (25) (SPEC section 5) for the config's parameters."""
+    """The fixed-time bound T1, T2, T_max of law (25) (docs/theory.md#bound, eq. (26)) for the config's parameters."""
     from ..sim.bound import equal_theta_psi, fixed_time_bound, psi_for
 
     try:
@@ -93,6 +93,7 @@ def schema(
     from ..config.schema import scenario_schema
     from ..controllers.registry import annotate_schema
     from ..files import check_output_file, write_text
+    from ..plants import kinds  # noqa: F401 - registers the plant kinds the schema lists
 
     text = json.dumps(annotate_schema(scenario_schema()), indent=2) + "\n"
     if out is None:

@@ -1,4 +1,4 @@
-"""Tracking metrics (SPEC section 8), control effort, chattering and GP prediction quality."""
+"""Tracking metrics (docs/theory.md#metrics), control effort, chattering and GP prediction quality."""
 
 from __future__ import annotations
 
@@ -7,6 +7,8 @@ import numpy as np
 from ..versions import versions
 from .bound import LAW_25, bound_check
 from .loop import Rollout
+from .task import format_task, task_metrics
+from .timing import budget_line, controller_timing, timing_cells
 
 
 def convergence_time(t: np.ndarray, err: np.ndarray, threshold: float) -> float | None:
@@ -81,6 +83,11 @@ def _compute_metrics(ro: Rollout) -> dict:
         "realtime_factor": float(ro.steps * dt / ro.wall_s) if ro.wall_s > 0 else None,
         "versions": versions(),
     }
+    task = task_metrics(ro)
+    if task is not None:
+        out["task"] = task
+    if ro.controller_ns is not None:
+        out["timing"] = controller_timing(ro.controller_ns, dt, sc.simulation.controller_budget)
     if ro.controller_params.get("law") == LAW_25:  # the fixed-time bound applies to law (25) only
         out["bound"] = bound_check(out, sc.controllers.nfttsm, sc.n)
     return out
@@ -122,10 +129,22 @@ def format_table(metrics: dict) -> str:
             band = "" if a["d_in_2sigma"] is None else f", {100 * a['d_in_2sigma']:.1f}% of steps inside +/-2 sigma"
             lines.append(f"{'':<6}estimate of d: RMSE {a['d_rmse']:.4g} ({_fmt_ratio(a['d_rmse_ratio'])} of RMS d){band}")
     lines.append(f"|e(T)| = {metrics['e_ss_norm']:.4g}, |e'(T)| = {metrics['ev_ss_norm']:.4g}")
+    if "task" in metrics:
+        lines.append(format_task(metrics["task"]))
     b = metrics.get("bound")
     if b:
         said = {True: "max Tp within it", False: "max Tp NOT within it", None: "undetermined (run shorter than T_max)"}
         lines.append(f"fixed-time bound T_max = {b['T_max']:.4g} s (θ = {b['theta']:g}, ψ = {b['psi']:g}): {said[b['within']]}")
+    tm = metrics.get("timing")
+    if tm and tm["controller_us"]:
+        us = tm["controller_us"]
+        lines.append(
+            f"controller (compensator + law) per step: p50 {us['p50']:.1f} µs, p99 {us['p99']:.1f} µs, max {us['max']:.1f} µs; "
+            f"p99 = {100 * tm['controller_p99_of_dt']:.2f} % of dt"
+        )
+    note = budget_line(metrics)
+    if note:
+        lines.append(note)
     return "\n".join(lines)
 
 
@@ -146,19 +165,44 @@ METRIC_COLUMNS = ("IAE", "ITAE", "Tp", "Tv", "e_ss", "ev_ss", "effort_u2", "max_
 
 def markdown_table(all_metrics: list[dict]) -> str:
     """One Markdown table, a row per controller and axis."""
-    head = "| controller | axis | IAE | ITAE | Tp (s) | Tv (s) | e_ss | ev_ss | ∫u² dt | max abs u | chattering |"
-    lines = [head, "|" + "---|" * 11]
+    head = (
+        "| controller | axis | IAE | ITAE | Tp (s) | Tv (s) | e_ss | ev_ss | ∫u² dt | max abs u | chattering "
+        "| controller µs p50 / p99 | p99 % of dt |"
+    )
+    lines = [head, "|" + "---|" * 13]
     for m in all_metrics:
-        for axis, a in m["axes"].items():
+        cells = timing_cells(m)
+        for i, (axis, a) in enumerate(m["axes"].items()):
+            us, of_dt = cells if i == 0 else ("", "")
             lines.append(
                 f"| {m['controller']} | {axis} | {a['IAE']:.4g} | {a['ITAE']:.4g} | {_fmt_t(a['Tp'])} | "
                 f"{_fmt_t(a['Tv'])} | {a['e_ss']:.3g} | {a['ev_ss']:.3g} | {a['effort_u2']:.4g} | "
-                f"{a['max_abs_u']:.4g} | {a['chattering']:.4g} |"
+                f"{a['max_abs_u']:.4g} | {a['chattering']:.4g} | {us} | {of_dt} |"
             )
     th = all_metrics[0]["thresholds"] if all_metrics else {"position": [], "velocity": []}
     lines.append("")
     lines.append(
         f"Tp / Tv: last time |δ1| > {_fmt_list(th['position'])} / |δ2| > {_fmt_list(th['velocity'])}; "
-        "e_ss, ev_ss: |δ1|, |δ2| at the end; chattering: RMS of u minus its 20 ms moving average over the second half."
+        "e_ss, ev_ss: |δ1|, |δ2| at the end; chattering: RMS of u minus its 20 ms moving average over the second half; "
+        "controller µs: per-step time of the compensator + law (! = p99 over simulation.controller_budget of dt)."
     )
+    tasks = [m for m in all_metrics if "task" in m]
+    if tasks:
+        ts = tasks[0]["task"]
+        lines += [
+            "",
+            f"Task space (frame '{ts['frame']}', forward kinematics of each run's q; maxima over t >= {ts['settle_time']:g} s):",
+            "",
+            "| controller | position error max (mm) | position IAE (m s) | orientation error max (rad) "
+            "| orientation IAE (rad s) |",
+            "|---|---|---|---|---|",
+        ]
+        for m in tasks:
+            t = m["task"]
+            pmax = "n/a" if t["position_max"] is None else f"{t['position_max'] * 1e3:.4g}"
+            omax = t.get("orientation_max")
+            lines.append(
+                f"| {m['controller']} | {pmax} | {t['position_IAE']:.4g} | {'n/a' if omax is None else f'{omax:.3g}'} | "
+                f"{t.get('orientation_IAE', float('nan')):.4g} |"
+            )
     return "\n".join(lines)
