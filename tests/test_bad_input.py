@@ -298,7 +298,7 @@ def test_a_model_is_not_a_dataset_and_the_reverse(tiny, tmp_path):
     )
     assert _run_with_model_refused(tmp_path, tiny["data"]) == (
         f"error: {tiny['data']}: not a gpnft model (a gpnft dataset; expected format one of "
-        "gpnft-gp/1, gpnft-gp-sparse/1, gpnft-gp-online/1)"
+        "gpnft-gp/1, gpnft-gp-sparse/1, gpnft-gp-online/2)"
     )
 
 

@@ -177,7 +177,7 @@ def test_quick_reproduce_shortens_every_shipped_scenario():
 
     for name in NAMES:
         full, quick = _loader(False)(name), _loader(True)(name)
-        assert full == load_scenario(name)
+        assert full == load_scenario(name, ["gp.method=exact"])  # reproduce runs the paper's (exact) predictor
         assert quick.simulation.duration == pytest.approx(max(full.simulation.duration * QUICK_HORIZON, 10 * full.simulation.dt))
         assert quick.collect.samples == min(full.collect.samples, QUICK_POINTS) and quick.collect.rounds == 1
         assert quick.gp.max_points == min(full.gp.max_points, QUICK_POINTS)
