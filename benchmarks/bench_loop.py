@@ -99,7 +99,8 @@ def _rows(args) -> dict:
         rows["gp-nfttsm exact (variance every step)"] = lambda: loop(exact, make_controller("gp-nfttsm", exact, args.model))
         for M in [int(v) for v in args.sizes.split(",") if v.strip()]:
             s = with_gp(var1, method="sparse", size=M, online=False)
-            label = f"gp-nfttsm sparse M <= {M} (M = {make_controller('gp-nfttsm', s, args.model).compensator.M})"
+            est = make_controller('gp-nfttsm', s, args.model).compensator
+            label = f"gp-nfttsm sparse M <= {M} (M = {getattr(est, 'model', est).M})"
             rows[label] = lambda s=s: loop(s, make_controller("gp-nfttsm", s, args.model))
         so = with_gp(var1, online=True)
         rows[f"gp-nfttsm online (prior M <= {so.gp.size}, {so.gp.budget} Fourier)"] = lambda: loop(
