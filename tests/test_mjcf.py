@@ -445,9 +445,12 @@ def test_gymnasium_assets_with_unactuated_dofs_hold_them(tmp_path):
     assets = Path(gym.__file__).parent / "envs" / "mujoco" / "assets"
     sc = load_scenario(write_config(tmp_path, scalar_config(str(assets / "reacher.xml"))))
     assert sc.n == 2 and "target_x" not in sc.axes  # the unactuated target slides are held at q0
-    cfg = write_config(tmp_path, scalar_config(str(assets / "reacher.xml"), **{"plant.joints": [*sc.axes, "target_x"]}))
+    both = [*sc.axes, "target_x", "target_y"]  # asking to control the unactuated slides
     with pytest.raises(GpnftError, match=r"reacher.xml: joint 'target_x': has no actuator"):
-        load_scenario(cfg)
+        load_scenario(write_config(tmp_path, scalar_config(str(assets / "reacher.xml"), **{"plant.joints": both})))
+    one = [*sc.axes, "target_x"]  # target_y, held, rides on target_x's body: refused before the actuator check
+    with pytest.raises(GpnftError, match=r"reacher.xml: joint 'target_x': a held joint follows this controlled joint"):
+        load_scenario(write_config(tmp_path, scalar_config(str(assets / "reacher.xml"), **{"plant.joints": one})))
 
 
 def test_describe_works_for_the_benchmark_plants(arm, rdv):
