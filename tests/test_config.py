@@ -133,3 +133,13 @@ def test_phase_needs_periods(arm_path):
     assert str(exc.value) == f"{arm_path}: field 'gp.phase_periods': the 'phase' input needs at least one period (s)"
     sc = load_scenario(arm_path, ["gp.features=[qdd, qd, q, phase]", "gp.phase_periods=[6.283185307179586, 2.0]"])
     assert sc.gp.phase_periods == [6.283185307179586, 2.0]
+
+
+def test_a_number_beyond_float_range_in_a_formula_is_a_one_line_error(tmp_path, arm_path):
+    """An integer literal of 400 digits overflows float(): a ConfigError naming the field, not a traceback
+    (found by the property-based suite in an unconstrained environment)."""
+    from gpnft.plants.scenario import load_scenario as load
+
+    with pytest.raises(ConfigError) as exc:
+        load(arm_path, [f"reference=['{'9' * 400} * t', '0']"])
+    assert str(exc.value).endswith("field 'reference[0]': a number in the formula is too large")

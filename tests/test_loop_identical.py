@@ -38,7 +38,7 @@ def _baseline(tmp: Path) -> Path:
         subprocess.run([git, "-C", str(ROOT), "archive", BASELINE_COMMIT, "gpnft", "configs", "models"], stdout=f, check=True)
     dest = tmp / "baseline"
     with tarfile.open(archive) as tar:
-        tar.extractall(dest, filter="data")
+        tar.extractall(dest, **({"filter": "data"} if hasattr(tarfile, "data_filter") else {}))  # our own archive
     return dest
 
 

@@ -96,9 +96,13 @@ def _build(node: ast.AST, names: dict[str, float] | None = None) -> Node:
     if isinstance(node, ast.Expression):
         return _build(node.body, names)
     if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
-        if not abs(node.value) < math.inf:  # also an integer literal too large for a float
+        try:
+            value = float(node.value)  # an integer literal beyond 1.8e308 overflows here
+        except OverflowError:
+            value = math.inf
+        if not abs(value) < math.inf:
             raise FormulaError("a number in the formula is too large")
-        return _const(node.value)
+        return _const(value)
     if isinstance(node, ast.Name):
         if node.id == "t":
             return Node("t")
