@@ -143,3 +143,11 @@ def test_a_number_beyond_float_range_in_a_formula_is_a_one_line_error(tmp_path, 
     with pytest.raises(ConfigError) as exc:
         load(arm_path, [f"reference=['{'9' * 400} * t', '0']"])
     assert str(exc.value).endswith("field 'reference[0]': a number in the formula is too large")
+
+
+def test_a_nul_character_in_a_formula_is_a_one_line_error(arm_path):
+    from gpnft.plants.scenario import load_scenario as load
+
+    with pytest.raises(ConfigError) as exc:
+        load(arm_path, ['reference=["t\\0", "0"]'])  # YAML's "\0" is a NUL character
+    assert str(exc.value).endswith("field 'reference[0]': a formula cannot contain NUL characters")

@@ -141,6 +141,8 @@ def parse(text: str | float | int, names: dict[str, float] | None = None) -> Nod
         raise FormulaError("expected a number or a formula string")
     if len(text) > MAX_LENGTH:
         raise FormulaError(f"formula longer than {MAX_LENGTH} characters")
+    if "\x00" in text:  # ast.parse raises ValueError for it on some Python versions, SyntaxError on others
+        raise FormulaError("a formula cannot contain NUL characters")
     try:
         tree = ast.parse(text, mode="eval")
     except SyntaxError as exc:
