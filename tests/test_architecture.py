@@ -13,7 +13,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "gpnft"
 # Lower layers first; a module may import its own layer's modules (peers inside one subpackage,
 # or the listed peers) and any lower layer, never a higher one.
 LAYERS = [
-    ("base", {"gpnft.errors", "gpnft.files", "gpnft.versions"}),
+    ("base", {"gpnft.errors", "gpnft.files", "gpnft.versions", "gpnft.kernels"}),
     ("config", {"gpnft.config"}),
     ("controllers", {"gpnft.controllers"}),
     ("plants and gp", {"gpnft.plants", "gpnft.gp"}),

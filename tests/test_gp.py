@@ -73,7 +73,9 @@ def test_loaded_model_reproduces_sklearn(small, tmp_path, ard):
     for j, reg in enumerate(to_sklearn(model)):
         mu, sd = reg.predict((Xq - model.x_mean) / model.x_std, return_std=True)
         np.testing.assert_allclose(mean[:, j], mu * model.y_std[j] + model.y_mean[j], rtol=1e-9, atol=1e-9)
-        np.testing.assert_allclose(var[:, j], (sd * model.y_std[j]) ** 2, rtol=1e-9, atol=1e-12)
+        # var = c - k K^-1 k cancels: its rounding error scales with the prior variance c y_std^2, not with var
+        prior = (model.outputs[j].constant + model.outputs[j].noise) * model.y_std[j] ** 2
+        np.testing.assert_allclose(var[:, j], (sd * model.y_std[j]) ** 2, rtol=1e-9, atol=1e-10 * prior)
 
 
 def test_fast_predictor_matches_batch_prediction(small):

@@ -125,7 +125,7 @@ def test_stacked_law_equals_the_one_row_law_bit_for_bit(arm, case, n):
                 H = rng.normal(size=(n, n))
                 x.H0[:] = H @ H.T + n * np.eye(n)
                 comp.mu, comp.var = rng.normal(size=n), rng.uniform(0, 4, size=n)
-                ctrl.compute(x, u)
+                ctrl.compute_numpy(x, u)  # the compiled law: tests/test_kernels.py
                 want_u, want_s = reference_law(c, x, comp.mu if compensated else None, comp.var, ctrl.K_c, ctrl.K_max, lo, hi)
                 assert np.array_equal(u, want_u, equal_nan=True) and np.array_equal(ctrl.s, want_s, equal_nan=True), (
                     case,

@@ -16,6 +16,7 @@ import pytest
 
 import gpnft
 from gpnft.controllers import registry
+from gpnft.kernels import jit
 
 ROOT = Path(__file__).resolve().parent.parent
 REF = ROOT / "tests" / "assets" / "preset_reference.npz"
@@ -34,7 +35,8 @@ def _script():
 
 def test_every_preset_reproduces_the_pre_split_outputs_exactly():
     ref = np.load(REF)
-    new = _script().runs(REF)
+    with jit.disabled():  # the NumPy path (the compiled law equals it given the same pow: test_kernels.py)
+        new = _script().runs(REF)
     assert sorted(new) == sorted(ref.files)
     # the online GP is a different algorithm since issue 18 (features shared by the outputs): its runs
     # are checked against batch Bayesian regression in test_gp_online.py, not against these arrays

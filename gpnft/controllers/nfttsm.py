@@ -12,6 +12,7 @@ from dataclasses import asdict
 import numpy as np
 
 from ..config import NFTTSMConfig
+from ..kernels import law25
 from .base import Controller, StepInput
 from .estimators import Estimator, as_estimator
 
@@ -57,8 +58,31 @@ class NFTTSM(Controller):
         if self.compensator is not None:
             self.compensator.prepare(n, dt, self.u_low, self.u_high)
         self._law = _LawBuffers(c, n, self.u_low, self.u_high)
+        self._compiled = _compiled_law(c, n, self.u_low, self.u_high)
 
     def compute(self, x: StepInput, u: np.ndarray) -> None:
+        """Law (25) into u: three compiled calls and one BLAS product (gpnft/kernels/law25.py), or where
+        numba is absent the NumPy path of :meth:`compute_numpy`."""
+        k = self._compiled
+        if k is None:
+            self.compute_numpy(x, u)
+            return
+        surface, command, clip, C, W = k
+        comp = self.compensator
+        surface(x.data, C, W, self.s)
+        if comp is not None:
+            comp.predict_step(x, self.mu, self.var)
+        command(C, W, self.s, self.K, self.mu, self.var, comp is not None)
+        v = W[law25.V]
+        _dot(x.H0, v, u)
+        if clip is not None:
+            clip(u, C)
+        else:
+            np.clip(u, self.u_low, self.u_high, out=u)
+        if comp is not None:
+            comp.after_step(x, u, v)
+
+    def compute_numpy(self, x: StepInput, u: np.ndarray) -> None:
         """Law (25) into u: 37 numpy calls on the contiguous views of :class:`_LawBuffers` (rows of the
         same operation stacked into one call; every element sees the same operations, in the same
         order, as the one-row-at-a-time form in :func:`surface_terms`)."""
@@ -142,6 +166,23 @@ def power_rows(base: np.ndarray, exps: tuple[float, ...], out: np.ndarray) -> li
 
 def _rows(values, n: int) -> np.ndarray:
     return np.repeat(np.asarray(values, dtype=float)[:, None], n, axis=1)
+
+
+def _compiled_law(c: NFTTSMConfig, n: int, u_low: np.ndarray, u_high: np.ndarray) -> tuple | None:
+    """(surface, command, clip or None, C, W) of gpnft/kernels/law25.py, compiled and called once on
+    scratch arrays (so no step pays for compilation), or None when kernels are off."""
+    surface, command, clip = law25.surface.get(), law25.command.get(), law25.clip.get()
+    if surface is None:
+        return None
+    C, W = law25.constants(c, n, u_low, u_high), np.zeros((3, n))
+    scratch, one = StepInput(n), np.zeros(n)
+    surface(scratch.data, C, W, one)
+    command(C, W, one, one.copy(), one, one, True)
+    clip_by_max_min = bool(np.all(u_low != 0.0) and np.all(u_high != 0.0))  # else np.clip (signed zeros)
+    if clip_by_max_min:
+        clip(one, C)
+    W[:] = 0.0
+    return surface, command, clip if clip_by_max_min else None, C, W
 
 
 class _LawBuffers:

@@ -55,6 +55,7 @@ from scipy.linalg.lapack import dposv
 
 from ..controllers.base import StepInput
 from ..errors import DataError
+from ..kernels import online_gp as kern
 from .features import FeatureWriter, feature_names
 from .sparse import SparseGP
 
@@ -138,9 +139,16 @@ class OnlineGP:
         self._Dh = np.zeros((D, D), order="F")
         self._P0f = np.asfortranarray(self.P0)
         self._plain = not np.any(self.W0) and np.array_equal(self.P0, self.amp2 * np.eye(D))
+        self._S = np.zeros(kern.STATE_SIZE)  # the scalars of the state (and, once prepared, the constants)
         self._b = 1.0
         self._alpha = 1.0
         self.labels = 0
+
+    # alpha, b (the forgetting, folded into P and W lazily) and the label count live in the array S the
+    # compiled step updates in place (gpnft/kernels/online_gp.py)
+    _alpha = property(lambda self: float(self._S[kern.ALPHA]), lambda self, v: self._S.__setitem__(kern.ALPHA, v))
+    _b = property(lambda self: float(self._S[kern.B]), lambda self, v: self._S.__setitem__(kern.B, v))
+    labels = property(lambda self: int(self._S[kern.LABELS]), lambda self, v: self._S.__setitem__(kern.LABELS, v))
 
     @property
     def W(self) -> np.ndarray:
@@ -206,13 +214,50 @@ class OnlineGP:
         self._H = np.zeros((n, n), order="F")
         self._ub = np.zeros((n, 1), order="F")
         self._label = np.zeros(n)
-        self._innov2 = self.calibration0.copy()
+        self._V = np.zeros((kern.WORK_ROWS, max(n, D, rows // n + 1 if n else 1)))
+        self._innov2 = self._V[kern.INNOV2, :n]  # the calibration term's running mean (n,)
+        self._innov2[:] = self.calibration0
         self._sqrt_lam = math.sqrt(self.forgetting)
         self._noise2 = self.noise_std**2
         self._pending = False
         self._step = 0
         self._buffers_ready = True
         self._series = np.full((self.capacity, 3), np.nan)
+        self._compiled = self._compiled_step(rows)
+
+    def _compiled_step(self, rows: int) -> tuple | None:
+        """What the compiled step needs (gpnft/kernels/online_gp.py), its kernels compiled and run once on
+        copies of the state (so no step pays for compilation), or None when kernels are off."""
+        remember, inputs, step = kern.remember.get(), kern.inputs.get(), kern.step.get()
+        if remember is None:
+            return None
+        n, F, D, S = self.n, self.F, self.D, self._S
+        S[kern.LAM], S[kern.SQRT_LAM], S[kern.NOISE2], S[kern.AMP2] = self.forgetting, self._sqrt_lam, self._noise2, self.amp2
+        S[kern.PLAIN], S[kern.CALIBRATE], S[kern.RESCALE] = float(self._plain), float(self.calibrate), RESCALE_BELOW
+        S[kern.ROWS], S[kern.NAXES] = rows, n
+        p = self.prior
+        if p is not None:
+            S[kern.M1] = p.M + 1
+            PT, prior_s = np.ascontiguousarray(p._P.transpose(0, 2, 1)), np.asarray(p._prior_s, float)
+        else:
+            S[kern.M1] = 1
+            PT, prior_s = np.zeros((n, 1, 1)), np.zeros(n)
+        gather, freq = kern.gather_plan(self._writer.vector_plan, self._writer.t_index, self._writer.phase, n, F)
+        R = rows + D
+        args = np.zeros((2, R))
+        parts = (
+            gather, freq, np.zeros((2, F)), np.zeros((2, 2 * F + 1)), np.ascontiguousarray(self._Wu.T), args,
+            args[:, :rows], args[:, rows:], PT, prior_s, np.asfortranarray(self.W0), np.zeros((n, n + 1)),
+        )  # fmt: skip
+        x, scratch = StepInput(n), [a.copy(order="K") for a in parts]  # the same memory layouts: no recompilation
+        x.H0[:] = np.eye(n)
+        S1, V1, Wh1, Dh1 = (a.copy(order="K") for a in (S, self._V, self._Wh, self._Dh))
+        remember(x.data, np.zeros(n), scratch[11], S1)
+        inputs(x.data, 0.0, scratch[0], scratch[1], self.x_mean, scratch[2], scratch[3], scratch[4], scratch[5], S1)
+        step(
+            scratch[5], PT, prior_s, scratch[10], Wh1, self._P0f, Dh1, V1, S1, scratch[11], x.data, True, np.zeros(n), np.zeros(n)
+        )
+        return (remember, inputs, step, *parts)
 
     def _features(self, raw: np.ndarray, variance: bool) -> None:
         """phi, the offline mean mu_off (n,) and (if ``variance``) v_off (n,) at a raw input (F,)."""
@@ -233,6 +278,9 @@ class OnlineGP:
             np.matmul(self._P_mean, self._kfull3, out=self._mean_row3)
 
     def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
+        if self._compiled is not None:
+            self._predict_step_compiled(x, mean_out, var_out)
+            return
         t0 = time.perf_counter()
         if self._pending:
             self._update(x)
@@ -247,6 +295,37 @@ class OnlineGP:
             self._series[k, 1] = self.labels
             self._series[k, 2] = (t1 - t0) * 1e6
         self._step += 1
+
+    def _predict_step_compiled(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
+        """The update with the pending label and the prediction at step k: two compiled calls, exp, cos.
+        The series' update_us is then the time of the second call (update and prediction together)."""
+        _, inputs, step, gather, freq, feat, U, WuT, args, logk, phi, PT, prior_s, W0, Hu = self._compiled
+        S, k, every = self._S, self._step, self.variance_every
+        inputs(x.data, x.t, gather, freq, self.x_mean, feat, U, WuT, args, S)
+        if logk.shape[1]:
+            np.exp(logk, out=logk)
+        np.cos(phi, out=phi)
+        t0 = time.perf_counter_ns()
+        step(
+            args,
+            PT,
+            prior_s,
+            W0,
+            self._Wh,
+            self._P0f,
+            self._Dh,
+            self._V,
+            S,
+            Hu,
+            x.data,
+            every == 1 or k % every == 0,
+            mean_out,
+            var_out,
+        )
+        if k < len(self._series):
+            row = self._series[k]
+            row[0], row[1], row[2] = self.D, S[kern.LABELS], (time.perf_counter_ns() - t0) * 1e-3
+        self._step = k + 1
 
     def _gain(self, mean_out: np.ndarray) -> float:
         """At the current phi: mean_out = mu_off + phi . W, g = P phi; returns phi^T P phi."""
@@ -304,6 +383,9 @@ class OnlineGP:
             self._b = 1.0
 
     def after_step(self, x: StepInput, u: np.ndarray) -> None:
+        if self._compiled is not None:
+            self._compiled[0](x.data, u, self._compiled[14], self._S)
+            return
         self._H[:] = x.H0
         self._ub[:, 0] = u
         self._pending = True

@@ -1,0 +1,238 @@
+"""The compiled kernels (gpnft/kernels) compute what the NumPy code computes.
+
+Law (25): the only operation the two paths do not share is pow (the C library's in the compiled
+code; NumPy's own SIMD pow on CPUs with AVX-512). With NumPy's power replaced by the C library's
+for the NumPy path, the two are equal bit for bit, per call and along whole closed-loop runs; with
+NumPy's own pow the runs agree to rounding. ``GPNFT_JIT=0`` and ``disabled()`` switch the kernels off.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import dataclasses
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import gpnft.controllers.nfttsm as nfttsm_module
+from gpnft.controllers.base import StepInput
+from gpnft.controllers.estimators import NoEstimate
+from gpnft.controllers.nfttsm import NFTTSM
+from gpnft.kernels import jit
+from gpnft.plants.scenario import load_scenario
+from gpnft.sim.loop import simulate
+from gpnft.sim.runner import make_controller
+from tests.test_nfttsm_stacked import CASES as STACKED_CASES
+
+pytestmark = [
+    pytest.mark.filterwarnings("ignore::RuntimeWarning"),
+    pytest.mark.skipif(not jit.enabled(), reason="numba is not importable here (kernels off)"),
+]
+
+_libm = ctypes.CDLL(ctypes.util.find_library("m"))
+_libm.pow.restype = ctypes.c_double
+_libm.pow.argtypes = (ctypes.c_double, ctypes.c_double)
+_c_pow = np.frompyfunc(_libm.pow, 2, 1)
+
+
+def libm_power(base, exponent, out):
+    """np.power(base, exponent, out) with the C library's pow (NumPy's exact fast paths kept)."""
+    e = np.asarray(exponent)
+    if e.ndim == 0 and float(e) in nfttsm_module.FAST_EXPONENTS:
+        return np.power(base, e, out)
+    with np.errstate(all="ignore"):
+        out[...] = _c_pow(base, np.broadcast_to(e, np.shape(base))).astype(float)
+    return out
+
+
+@pytest.fixture
+def numpy_with_libm_pow(monkeypatch):
+    monkeypatch.setattr(nfttsm_module, "_pow", libm_power)
+
+
+def _law_pair(cfg, n, compensated, lo, hi):
+    class Fixed(NoEstimate):  # an estimator writing given (mu, var)
+        name = "fixed"
+
+        def predict_step(self, x, m, v):
+            m[:] = self.mu
+            v[:] = self.var
+
+        def after_step(self, x, u, a):
+            self.a = a.copy()
+
+    out = []
+    for compiled in (True, False):
+        comp = Fixed() if compensated else None
+        ctrl = NFTTSM(cfg, compensator=comp)
+        ctx = jit.disabled() if not compiled else _nothing()
+        with ctx:
+            ctrl.reset(n, 1e-3, lo, hi)
+        assert (ctrl._compiled is not None) == compiled
+        out.append((ctrl, comp))
+    return out
+
+
+class _nothing:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *a):
+        return False
+
+
+_ARM = load_scenario("arm").controllers.nfttsm
+CONFIGS = {case: dataclasses.replace(_ARM, **changes) for case, changes in STACKED_CASES.items()}
+CONFIGS["fast exponents"] = dataclasses.replace(_ARM, rho2=0.5, rho4=2.0, p=2.0, e=0.5)
+CONFIGS["arm"] = _ARM
+
+
+@pytest.mark.parametrize("name", sorted(CONFIGS))
+@pytest.mark.parametrize("n", [1, 2, 7])
+@pytest.mark.parametrize("compensated", [False, True])
+@pytest.mark.parametrize("limits", [(-50.0, 50.0), (0.0, 3.0), (-np.inf, np.inf)])
+def test_compiled_law_equals_numpy_law_bit_for_bit_with_the_same_pow(numpy_with_libm_pow, name, n, compensated, limits):
+    cfg = dataclasses.replace(CONFIGS[name], K_c=[3.0] * n, K_max=[9.0] * n)
+    (fast, fc), (ref, rc) = _law_pair(cfg, n, compensated, np.full(n, limits[0]), np.full(n, limits[1]))
+    rng = np.random.default_rng(n)
+    x = StepInput(n)
+    u1, u2 = np.zeros(n), np.zeros(n)
+    for trial in range(300):
+        x.data[:] = rng.normal(0, 1, x.data.shape) * rng.choice([1e-9, 1e-3, 1.0, 30.0])
+        if trial % 5 == 0:  # on the surface's corners: δ1 = 0 or δ2 = 0 exactly
+            x.q[:] = x.qr
+        if trial % 7 == 0:
+            x.qd[: n // 2 + 1] = x.qrd[: n // 2 + 1]
+        A = rng.normal(size=(n, n))
+        x.H0[:] = A @ A.T + n * np.eye(n)
+        if compensated:
+            fc.mu = rc.mu = rng.normal(0, 5, n)
+            fc.var = rc.var = rng.random(n) * rng.choice([0.0, 1e-3, 1e3])
+        fast.compute(x, u1)
+        ref.compute(x, u2)
+        for a, b in ((u1, u2), (fast.s, ref.s), (fast.K, ref.K)):
+            assert np.array_equal(a, b, equal_nan=True), (name, n, trial, a, b)
+            assert np.array_equal(np.signbit(a), np.signbit(b))
+        if compensated:
+            np.testing.assert_array_equal(fc.a, rc.a)  # the nominal acceleration handed to the estimator
+
+
+def test_the_pure_python_kernel_is_the_compiled_kernel():
+    from gpnft.kernels import law25
+
+    c = CONFIGS["arm"]
+    n = 3
+    C = law25.constants(dataclasses.replace(c, K_c=[3.0] * n, K_max=[9.0] * n), n, -np.ones(n), np.ones(n))
+    rng = np.random.default_rng(5)
+    x = StepInput(n)
+    for _ in range(50):
+        x.data[:] = rng.normal(size=x.data.shape)
+        W1, W2, s1, s2 = np.zeros((3, n)), np.zeros((3, n)), np.zeros(n), np.zeros(n)
+        law25.surface.get()(x.data, C, W1, s1)
+        law25.surface.py_func(x.data, C, W2, s2)
+        np.testing.assert_array_equal(W1, W2)
+        np.testing.assert_array_equal(s1, s2)
+
+
+RUNS = [("arm", "nfttsm"), ("arm7", "nfttsm"), ("arm_encoder", "nfttsm"), ("rendezvous", "nfttsm")]
+
+
+def _run(config, controller, compiled, duration=0.5):
+    sc = load_scenario(config)
+    with jit.disabled() if not compiled else _nothing():
+        return simulate(sc, make_controller(controller, sc), duration=duration, record_scene=False)
+
+
+@pytest.mark.parametrize("config,controller", RUNS)
+def test_closed_loop_runs_are_bit_identical_with_the_same_pow(numpy_with_libm_pow, config, controller):
+    a, b = _run(config, controller, True), _run(config, controller, False)
+    assert a.status == b.status == "ok"
+    for f in ("q", "qd", "u", "s", "mu", "var", "d_true"):
+        np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
+
+
+@pytest.mark.parametrize("config,controller", RUNS)
+def test_closed_loop_runs_agree_to_rounding_with_numpys_own_pow(config, controller):
+    a, b = _run(config, controller, True), _run(config, controller, False)
+    for f in ("q", "qd", "u", "s"):
+        A, B = getattr(a, f), getattr(b, f)
+        scale = np.abs(B).max(axis=0) + 1e-300
+        assert np.all(np.abs(A - B).max(axis=0) <= 1e-9 * scale), f
+
+
+def test_gpnft_jit_0_switches_the_kernels_off():
+    code = "from gpnft.kernels import jit; from gpnft.kernels.law25 import surface; print(jit.enabled(), surface.get())"
+    env = {**os.environ, "GPNFT_JIT": "0"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "None"]
+
+
+def test_disabled_block_gives_the_numpy_path_and_nests():
+    ctrl = NFTTSM(CONFIGS["arm"])
+    with jit.disabled():
+        with jit.disabled():
+            pass
+        assert not jit.enabled()
+        ctrl.reset(2, 1e-3, -np.ones(2), np.ones(2))
+        assert ctrl._compiled is None
+    ctrl.reset(2, 1e-3, -np.ones(2), np.ones(2))
+    assert ctrl._compiled is not None
+
+
+# ----------------------------------------------------------------------------- the online GP's step
+
+
+def _online_pair(prior: bool, features, periods, every):
+    from gpnft.gp.online import OnlineGP
+    from gpnft.gp.sparse import SparseGP
+    from tests.test_gp_online import model as model_fixture
+
+    exact = model_fixture.__wrapped__()
+    gps = []
+    for compiled in (True, False):
+        p = SparseGP.from_exact(exact, 12) if prior else None
+        gp = OnlineGP(p, features, ["j1", "j2"], periods, budget=8, forgetting=0.995, signal_std=0.7, noise_std=0.05, capacity=50)
+        gp.variance_every = every
+        with jit.disabled() if not compiled else _nothing():
+            gp.prepare(2)
+        assert (gp._compiled is not None) == compiled
+        gps.append(gp)
+    return gps
+
+
+@pytest.mark.parametrize("prior", [True, False])
+@pytest.mark.parametrize("every", [1, 3])
+@pytest.mark.parametrize("layout", ["qdd qd q t", "qdd qd q phase"])
+def test_compiled_online_step_equals_the_numpy_step_to_rounding(prior, every, layout):
+    """The same 50 steps (inputs, H0, u, q'') into both paths: predictions, learned W and P, labels."""
+    features = layout.split()
+    periods = [2.0] if "phase" in features else None
+    if periods and prior:
+        pytest.skip("the prior model of tests/test_gp_online.py has the t layout")
+    fast, ref = _online_pair(prior, features, periods, every)
+    rng = np.random.default_rng(11)
+    x = StepInput(2)
+    for k in range(50):
+        x.q[:], x.qd[:] = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2)
+        x.qdd_last[:] = rng.normal(size=2)
+        x.t = 0.01 * k
+        outs = []
+        for gp in (fast, ref):
+            mu, var = np.zeros(2), np.zeros(2)
+            gp.predict_step(x, mu, var)
+            outs.append((mu, var))
+        np.testing.assert_allclose(outs[0][0], outs[1][0], rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(outs[0][1], outs[1][1], rtol=1e-10, atol=1e-12)
+        x.H0[:] = [[2.0 + 0.1 * k, 0.3], [0.3, 1.0]]
+        u = rng.normal(size=2)
+        for gp in (fast, ref):
+            gp.after_step(x, u)
+    assert fast.labels == ref.labels == 49
+    np.testing.assert_allclose(fast.W, ref.W, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(fast.P, ref.P, rtol=1e-10, atol=1e-13)
+    np.testing.assert_allclose(fast._innov2, ref._innov2, rtol=1e-10)
+    np.testing.assert_array_equal(fast.series(50)["/gp/online/size"][1], ref.series(50)["/gp/online/size"][1])
