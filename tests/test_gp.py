@@ -133,7 +133,6 @@ def test_pickled_or_broken_files_are_refused(tmp_path):
         load_gp(q)
 
 
-
 def test_phase_features_online_equal_offline():
     w = FeatureWriter(["q", "phase"], 2, [6.0, 2.0])
     x = StepInput(2)

@@ -37,7 +37,6 @@ def test_pivoted_cholesky_takes_the_largest_conditional_variance():
     assert list(pivoted_cholesky_points(np.zeros((5, 1)), 1.0, 3)) == [0]  # duplicates add nothing
 
 
-
 @pytest.fixture(scope="module")
 def small_model():
     """An exact GP on 60 seeded points of the same function: few enough that pivoting keeps every one."""

@@ -236,3 +236,28 @@ def test_compiled_online_step_equals_the_numpy_step_to_rounding(prior, every, la
     np.testing.assert_allclose(fast.P, ref.P, rtol=1e-10, atol=1e-13)
     np.testing.assert_allclose(fast._innov2, ref._innov2, rtol=1e-10)
     np.testing.assert_array_equal(fast.series(50)["/gp/online/size"][1], ref.series(50)["/gp/online/size"][1])
+
+
+@pytest.mark.parametrize("every", [1, 3])
+def test_compiled_sparse_step_equals_the_numpy_step_to_rounding(every):
+    from gpnft.gp.sparse import SparseGP
+    from tests.test_gp_online import model as model_fixture
+
+    exact = model_fixture.__wrapped__()
+    fast, ref = SparseGP.from_exact(exact, 20), SparseGP.from_exact(exact, 20)
+    for gp, compiled in ((fast, True), (ref, False)):
+        gp.variance_every = every
+        with jit.disabled() if not compiled else _nothing():
+            gp.prepare(2)
+        assert (gp._compiled is not None) == compiled
+    rng = np.random.default_rng(3)
+    x = StepInput(2)
+    for _ in range(40):
+        x.q[:], x.qd[:], x.qdd_last[:] = rng.uniform(-1, 1, (3, 2))
+        x.t = 0.3 * rng.uniform(-1, 1)
+        (m1, v1), (m2, v2) = np.zeros((2, 2)), np.zeros((2, 2))
+        fast.predict_step(x, m1, v1)
+        ref.predict_step(x, m2, v2)
+        np.testing.assert_allclose(m1, m2, rtol=1e-11, atol=1e-12)
+        np.testing.assert_allclose(v1, v2, rtol=1e-9, atol=1e-12 * float(np.max(ref._prior_s)))
+    assert np.all(v1 >= 0.0)

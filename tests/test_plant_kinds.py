@@ -60,10 +60,13 @@ def test_a_new_kind_needs_only_its_declaration(block_kind):
               "rho2": 1.2, "rho3": 0.75, "rho4": 2.0, "rho5": 2.0, "rho6": 2.0, "eps": 0.01, "K_c": 5.0}  # fmt: skip
     sc = scenario_from_dict(
         {
-            "name": "block", "description": "test", "axes": ["x"],
+            "name": "block",
+            "description": "test",
+            "axes": ["x"],
             "plant": {"kind": "block", "model": "-", "truth": {"mass": 2.0}, "nominal": {"mass": 1.5}},
             "simulation": {"dt": 0.001, "duration": 0.3, "q0": 0.1, "qd0": 0.0},
-            "disturbance": "0.1*sin(t)", "reference": "0.2*sin(t)",
+            "disturbance": "0.1*sin(t)",
+            "reference": "0.2*sin(t)",
             "controllers": {"nfttsm": nfttsm, "pid": {"kp": 20.0, "ki": 2.0, "kd": 1.0}},
             "metrics": {"position_threshold": 1e-3, "velocity_threshold": 1e-2},
         }  # fmt: skip

@@ -144,4 +144,3 @@ def test_controllers_see_measured_signals_and_metrics_the_true_state(arm_path):
     assert 0 < np.max(np.abs(m["q"] - ro.q)) < res / 2 + 6e-4  # the rollout kept the true, unquantised q
     labels, values = ro.extras["series"]["/sensors/measured"]
     assert labels[:2] == ["q[j1]", "q[j2]"] and values.shape == (ro.steps, 6)
-

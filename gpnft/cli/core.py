@@ -212,4 +212,3 @@ def main() -> None:
     except KeyboardInterrupt:  # before the app started (imports) or after it returned
         typer.echo(INTERRUPTED, err=True)
         sys.exit(130)
-

@@ -92,6 +92,12 @@ class GPEstimate(NoEstimate):
 
     def prepare(self, n, dt, u_low, u_high) -> None:
         self.model.prepare(n)
+        self.predict_step = self.model.predict_step  # one call less per step
+        fast_after = getattr(self.model, "after_step_of_law", None)  # the online GP's compiled label step
+        if fast_after is not None:
+            self.after_step = fast_after
+        else:
+            self.__dict__.pop("after_step", None)
 
     def predict_step(self, x, mean_out, var_out) -> None:
         self.model.predict_step(x, mean_out, var_out)

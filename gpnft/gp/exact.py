@@ -465,5 +465,3 @@ def load_gp(path: str | Path) -> GPModel:
     if not all(np.all(np.isfinite(o.alpha)) and np.all(np.isfinite(o.L)) for o in model.outputs):
         raise DataError(f"{path}: its kernel matrix is too ill-conditioned to use (non-finite solve); the file is corrupted")
     return model
-
-

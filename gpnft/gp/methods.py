@@ -77,8 +77,16 @@ GP_METHODS: dict[str, GPMethod] = {
             "online",
             "learns d from every step's label during the run (shared random Fourier features on the sparse model "
             "as prior, or a cold start without a model)",
-            ("size", "budget", "forgetting", "online_signal_std", "online_noise_std", "online_length_scale",
-             "cold_length_scale", "seed"),
+            (
+                "size",
+                "budget",
+                "forgetting",
+                "online_signal_std",
+                "online_noise_std",
+                "online_length_scale",
+                "cold_length_scale",
+                "seed",
+            ),
             _online,
             needs_model=False,
             offline="sparse",

@@ -55,10 +55,12 @@ from scipy.linalg.lapack import dposv
 
 from ..controllers.base import StepInput
 from ..errors import DataError
-from ..kernels import online_gp as kern
+from ..kernels import gp_inputs as kern
+from ..kernels import online_gp
 from .features import FeatureWriter, feature_names
 from .sparse import SparseGP
 
+_clock = time.perf_counter_ns
 RESCALE_BELOW = 1e-100  # fold the forgetting scalars into the arrays before they underflow
 
 
@@ -224,11 +226,17 @@ class OnlineGP:
         self._buffers_ready = True
         self._series = np.full((self.capacity, 3), np.nan)
         self._compiled = self._compiled_step(rows)
+        self.__dict__.pop("predict_step", None)
+        self.after_step_of_law = None
+        if self._compiled is not None:
+            self.predict_step = self._predict_step_compiled  # one call less per step
+            remember, Hu, S = self._compiled[0], self._compiled[14], self._S
+            self.after_step_of_law = lambda x, u, a: remember(x.data, u, Hu, S)  # Estimator.after_step, direct
 
     def _compiled_step(self, rows: int) -> tuple | None:
         """What the compiled step needs (gpnft/kernels/online_gp.py), its kernels compiled and run once on
         copies of the state (so no step pays for compilation), or None when kernels are off."""
-        remember, inputs, step = kern.remember.get(), kern.inputs.get(), kern.step.get()
+        remember, inputs, step = online_gp.remember.get(), kern.inputs.get(), online_gp.step.get()
         if remember is None:
             return None
         n, F, D, S = self.n, self.F, self.D, self._S
@@ -242,20 +250,35 @@ class OnlineGP:
         else:
             S[kern.M1] = 1
             PT, prior_s = np.zeros((n, 1, 1)), np.zeros(n)
-        gather, freq = kern.gather_plan(self._writer.vector_plan, self._writer.t_index, self._writer.phase, n, F)
-        R = rows + D
-        args = np.zeros((2, R))
+        gather, freq = kern.gather_plan(self._writer, n)
+        out = np.zeros((rows + D, 2))  # [log-kernels; features] of [label's input, step k's input]
         parts = (
-            gather, freq, np.zeros((2, F)), np.zeros((2, 2 * F + 1)), np.ascontiguousarray(self._Wu.T), args,
-            args[:, :rows], args[:, rows:], PT, prior_s, np.asfortranarray(self.W0), np.zeros((n, n + 1)),
+            gather, freq, np.zeros((2, F)), np.zeros((2 * F + 1, 2)), np.ascontiguousarray(self._Wu), out, out[:rows],
+            out[rows:], PT, prior_s, np.asfortranarray(self.W0), np.zeros((n, n + 1)),
         )  # fmt: skip
-        x, scratch = StepInput(n), [a.copy(order="K") for a in parts]  # the same memory layouts: no recompilation
+        x, c = StepInput(n), [a.copy(order="K") for a in parts]  # the same memory layouts: no recompilation
         x.H0[:] = np.eye(n)
         S1, V1, Wh1, Dh1 = (a.copy(order="K") for a in (S, self._V, self._Wh, self._Dh))
-        remember(x.data, np.zeros(n), scratch[11], S1)
-        inputs(x.data, 0.0, scratch[0], scratch[1], self.x_mean, scratch[2], scratch[3], scratch[4], scratch[5], S1)
+        remember(x.data, np.zeros(n), c[11], S1)
+        inputs(x.data, 0.0, c[0], c[1], self.x_mean, c[2], c[3], c[4], c[5], S1)
         step(
-            scratch[5], PT, prior_s, scratch[10], Wh1, self._P0f, Dh1, V1, S1, scratch[11], x.data, True, np.zeros(n), np.zeros(n)
+            c[6],
+            c[7],
+            PT,
+            prior_s,
+            c[10],
+            Wh1,
+            self._P0f,
+            Dh1,
+            V1,
+            S1,
+            c[11],
+            x.data,
+            True,
+            np.zeros(n),
+            np.zeros(n),
+            self._series,
+            1 << 62,
         )
         return (remember, inputs, step, *parts)
 
@@ -297,34 +320,17 @@ class OnlineGP:
         self._step += 1
 
     def _predict_step_compiled(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
-        """The update with the pending label and the prediction at step k: two compiled calls, exp, cos.
+        """The update with the pending label and the prediction at step k: two compiled calls and exp.
         The series' update_us is then the time of the second call (update and prediction together)."""
-        _, inputs, step, gather, freq, feat, U, WuT, args, logk, phi, PT, prior_s, W0, Hu = self._compiled
+        _, inputs, step, gather, freq, feat, UT, Wu, out, K, Phi, PT, prior_s, W0, Hu = self._compiled
         S, k, every = self._S, self._step, self.variance_every
-        inputs(x.data, x.t, gather, freq, self.x_mean, feat, U, WuT, args, S)
-        if logk.shape[1]:
-            np.exp(logk, out=logk)
-        np.cos(phi, out=phi)
-        t0 = time.perf_counter_ns()
-        step(
-            args,
-            PT,
-            prior_s,
-            W0,
-            self._Wh,
-            self._P0f,
-            self._Dh,
-            self._V,
-            S,
-            Hu,
-            x.data,
-            every == 1 or k % every == 0,
-            mean_out,
-            var_out,
-        )
-        if k < len(self._series):
-            row = self._series[k]
-            row[0], row[1], row[2] = self.D, S[kern.LABELS], (time.perf_counter_ns() - t0) * 1e-3
+        inputs(x.data, x.t, gather, freq, self.x_mean, feat, UT, Wu, out, S)
+        np.exp(K, out=K)
+        t0 = _clock()
+        step(K, Phi, PT, prior_s, W0, self._Wh, self._P0f, self._Dh, self._V, S, Hu, x.data, every == 1 or k % every == 0,
+             mean_out, var_out, self._series, k)  # fmt: skip
+        if k < self.capacity:
+            self._series[k, 2] = (_clock() - t0) * 1e-3
         self._step = k + 1
 
     def _gain(self, mean_out: np.ndarray) -> float:

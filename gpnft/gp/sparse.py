@@ -32,6 +32,7 @@ from scipy.linalg import cholesky, qr, solve_triangular
 from ..controllers.base import StepInput
 from ..errors import DataError
 from ..files import json_default, write_npz
+from ..kernels import gp_inputs
 from .features import FeatureWriter
 from .io import SCALING_AND_KERNEL_NDIM
 from .kernels import pivoted_cholesky_points
@@ -208,6 +209,29 @@ class SparseGP:
         self._var_cache = np.zeros(no)
         self._ysd2 = self.y_std**2  # used by the online GP
         self._step = 0
+        self._compiled = self._compiled_step()
+
+    def _compiled_step(self) -> tuple | None:
+        """The compiled step's kernels and arrays (gpnft/kernels/gp_inputs.py), compiled and run once on
+        copies (so no step pays for compilation), or None when kernels are off."""
+        inputs, step = gp_inputs.inputs.get(), gp_inputs.sparse_step.get()
+        if inputs is None:
+            return None
+        n, F, M = len(self.outputs), len(self.x_mean), self.M
+        S = np.zeros(gp_inputs.STATE_SIZE)
+        S[gp_inputs.M1], S[gp_inputs.NAXES], S[gp_inputs.ROWS] = M + 1, n, len(self._W)
+        gather, freq = gp_inputs.gather_plan(self._writer, n)
+        R = len(self._W)
+        out = np.zeros((R, 1))
+        parts = (
+            gather, freq, np.zeros((1, F)), np.zeros((2 * F + 1, 1)), np.ascontiguousarray(self._W), out,
+            np.ascontiguousarray(self._P.transpose(0, 2, 1)), np.asarray(self._prior_s, float),
+            np.zeros((gp_inputs.WORK_ROWS, max(n, M + 1))), S,
+        )  # fmt: skip
+        c, x = [a.copy(order="K") for a in parts], StepInput(n)
+        inputs(x.data, 0.0, c[0], c[1], self.x_mean, c[2], c[3], c[4], c[5], c[9])
+        step(c[5], c[6], c[7], c[8], c[9], True, np.zeros(n), np.zeros(n))
+        return (inputs, step, *parts)
 
     def kernel_vectors(self, feat: np.ndarray) -> np.ndarray:
         """k_j(Z_j, x) of every output into the (n, M) buffer, for a raw input (F,)."""
@@ -219,6 +243,15 @@ class SparseGP:
         return self._k
 
     def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
+        k = self._compiled
+        if k is not None:  # two compiled calls and exp (the NumPy calls below, written out)
+            inputs, step, gather, freq, feat, UT, W, K, PT, prior_s, V, S = k
+            inputs(x.data, x.t, gather, freq, self.x_mean, feat, UT, W, K, S)
+            np.exp(K, out=K)
+            every, k = self.variance_every, self._step
+            step(K, PT, prior_s, V, S, every == 1 or k % every == 0, mean_out, var_out)
+            self._step = k + 1
+            return
         self._writer.write(x, self._feat)
         self.kernel_vectors(self._feat)
         every = self.variance_every

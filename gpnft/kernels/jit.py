@@ -14,12 +14,14 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from types import FunctionType
 
 __all__ = ["Kernel", "device", "disabled", "enabled", "kernel", "numba_version"]
 
 _OFF_VALUES = ("0", "off", "false", "no")
 _state = {"forced_off": 0}
-_DEVICES: dict[str, list[str]] = {}  # module -> names of its device functions
+_DEVICES: list[Callable] = []  # the device functions, as written
+_COMPILED_DEVICES: dict[Callable, Callable] = {}  # device function -> its numba dispatcher
 
 
 def numba_version() -> str | None:
@@ -64,10 +66,7 @@ class Kernel:
         if self._compiled is None:
             import numba
 
-            scope = self.py_func.__globals__
-            for name in _DEVICES.get(self.py_func.__module__, ()):
-                if not isinstance(scope[name], numba.core.dispatcher.Dispatcher):
-                    scope[name] = numba.njit(inline="always", error_model="numpy")(scope[name])
+            _compile_devices(numba, self.py_func.__globals__)
             self._compiled = numba.njit(cache=True, nogil=True, error_model="numpy")(self.py_func)
         return self._compiled
 
@@ -78,6 +77,18 @@ def kernel(fn: Callable) -> Kernel:
 
 
 def device(fn: Callable) -> Callable:
-    """Decorator: a helper the kernels of its module call (compiled inline with them; plain Python before)."""
-    _DEVICES.setdefault(fn.__module__, []).append(fn.__name__)
+    """Decorator: a helper kernels call (compiled inline with them; plain Python until a kernel compiles)."""
+    _DEVICES.append(fn)
     return fn
+
+
+def _compile_devices(numba, scope: dict) -> None:
+    """Every device function compiled, and every module name bound to one (its own module's, the
+    kernel's, e.g. an imported helper) rebound to the compiled version, which numba can call."""
+    for fn in _DEVICES:
+        if fn not in _COMPILED_DEVICES:
+            _COMPILED_DEVICES[fn] = numba.njit(inline="always", error_model="numpy")(fn)
+    for g in [scope, *(fn.__globals__ for fn in _DEVICES)]:
+        for name, value in list(g.items()):
+            if isinstance(value, FunctionType) and value in _COMPILED_DEVICES:
+                g[name] = _COMPILED_DEVICES[value]

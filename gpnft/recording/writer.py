@@ -347,5 +347,3 @@ def write_recording(
         rec.flush()
         rec.disconnect()
     return path
-
-

@@ -1,0 +1,120 @@
+"""GP inputs from a step, and the offline sparse predictor's mean and variance, for the compiled GP steps.
+
+A predictor (gpnft/gp/sparse.py) evaluates, per output j and for all outputs in one matrix,
+log k_j(Z_j, x) as a linear function of u = [x - x̄, (x - x̄)², 1] (2F + 1 values), then exp; the
+online GP (gpnft/gp/online.py) appends its Fourier arguments Ω z + β to the same matrix, then cos.
+``inputs`` builds x from the StepInput block, u, the log-kernels K and the features Φ = cos(...) (one
+BLAS product for all), for one input (the sparse predictor) or two (the online GP: the pending label's
+input, then step k's), as columns; the caller applies NumPy's exp to K (vectorised; the compiled exp is
+one libm call per element).
+``offline`` is the prior's mean and variance from the exp'd K.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .jit import device, kernel
+
+# the float state array S (shared by the sparse and the online step)
+ALPHA, B, LAM, SQRT_LAM, NOISE2, AMP2, PLAIN, CALIBRATE, PENDING, LABELS, RESCALE, ROWS, M1, NAXES = range(14)
+STATE_SIZE = 14
+# rows of the work array V (rows, max(n, D, M + 1))
+MU_OFF, V_OFF, G, ON, RES, INNOV2, MEAN_LAB, ACC, PHI = range(9)
+WORK_ROWS = 9
+# codes of the gather array beyond an index into StepInput.data
+T_CODE, SIN_CODE, COS_CODE = -1, -2, -3
+
+
+def gather_plan(writer, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(gather (F,) int64, freq (F,)) of a FeatureWriter: a StepInput.data index per input, or t / sin / cos."""
+    offset = {"q": 0, "qd": n, "qdd_last": 2 * n}
+    gather, freq = np.zeros(writer.size, dtype=np.int64), np.zeros(writer.size)
+    for sl, attr in writer.vector_plan:
+        gather[sl] = offset[attr] + np.arange(n)
+    if writer.t_index >= 0:
+        gather[writer.t_index] = T_CODE
+    for i, w in writer.phase:
+        gather[i], gather[i + 1] = SIN_CODE, COS_CODE
+        freq[i] = freq[i + 1] = w
+    return gather, freq
+
+
+@kernel
+def inputs(data, t, gather, freq, x_mean, feat, UT, Wu, out, S):
+    """Step k's input into the last row of feat (r, F), r = 1 or 2; with r = 2 and a label pending, row 0
+    becomes the label's input (step k-1's input, still in row 1, with its q'' slot set to q''_k). Column
+    i of UT (2F+1, r) is [x_i - x̄, (x_i - x̄)², 1] (zero for a row without an input); out (R + D, r) =
+    Wu UT (one BLAS product): rows :R the log-kernels, rows R: the features, to which cos is applied here."""
+    n = int(S[NAXES])
+    F = feat.shape[1]
+    last = feat.shape[0] - 1
+    label = last == 1 and S[PENDING] != 0.0
+    for j in range(F):
+        g = gather[j]
+        if label:
+            feat[0, j] = data[g] if 2 * n <= g < 3 * n else feat[1, j]
+        if g >= 0:
+            feat[last, j] = data[g]
+        elif g == T_CODE:
+            feat[last, j] = t
+        elif g == SIN_CODE:
+            feat[last, j] = math.sin(freq[j] * t)
+        else:
+            feat[last, j] = math.cos(freq[j] * t)
+    for r in range(last + 1):
+        on = r == last or label
+        for j in range(F):
+            c = feat[r, j] - x_mean[j] if on else 0.0
+            UT[j, r] = c
+            UT[F + j, r] = c * c
+        UT[2 * F, r] = 1.0 if on else 0.0
+    np.dot(Wu, UT, out)
+    for c in range(int(S[ROWS]), out.shape[0]):
+        for r in range(last + 1):
+            out[c, r] = math.cos(out[c, r])
+
+
+@device
+def offline(K, r, PT, prior_s, V, m1, n, variance):
+    """V[MU_OFF] (n,): the offline mean at input r (column r of K, (n (M+1), inputs), exp'd); with
+    ``variance`` also V[V_OFF] (n,) = max(prior_s - |w|², 0), w = rows 1..M of P k. PT (n, M+1, M+1) is
+    P transposed (row 0 of P: the mean with y_mean; rows 1..M: y_std R). With no prior (R = 0) both are 0."""
+    if K.shape[0] == 0:
+        for j in range(n):
+            V[MU_OFF, j] = 0.0
+            V[V_OFF, j] = 0.0
+        return
+    for j in range(n):
+        base = j * m1
+        if variance:
+            for m in range(m1):
+                V[ACC, m] = 0.0
+            for c in range(m1):
+                kc = K[base + c, r]
+                for m in range(m1):
+                    V[ACC, m] += PT[j, c, m] * kc
+            V[MU_OFF, j] = V[ACC, 0]
+            w2 = 0.0
+            for m in range(1, m1):
+                w2 += V[ACC, m] * V[ACC, m]
+            v = prior_s[j] - w2
+            V[V_OFF, j] = v if (v >= 0.0 or v != v) else 0.0  # NumPy's maximum(v, 0)
+        else:
+            acc = 0.0
+            for c in range(m1):
+                acc += PT[j, c, 0] * K[base + c, r]
+            V[MU_OFF, j] = acc
+
+
+@kernel
+def sparse_step(K, PT, prior_s, V, S, variance, mean_out, var_out):
+    """The sparse predictor's mean (n,) and variance (n,) at the input of K's column 0 (the variance kept
+    from the last ``variance`` step otherwise)."""
+    n = mean_out.shape[0]
+    offline(K, 0, PT, prior_s, V, int(S[M1]), n, variance)
+    for j in range(n):
+        mean_out[j] = V[MU_OFF, j]
+        var_out[j] = V[V_OFF, j]
