@@ -187,12 +187,15 @@ def collect(
     rounds: int | None = None,
     log: Callable[[str], None] | None = None,
     progress_factory: ProgressFactory | None = None,
+    warm_start: str | Path | None = None,
 ) -> Dataset:
     """Algorithm 1: GP training data d = q'' - H0(q)^-1 u from MuJoCo.
 
     Defaults come from the scenario's ``collect`` section (samples, strategy ``rollout`` or
     ``uniform``, seed, rounds). ``dataset.X`` is (N, F) GP inputs, ``dataset.Y`` (N, n) labels,
     ``dataset.meta`` the layout and provenance. ``log`` receives progress text (default: silent).
+    ``warm_start``: a model of ``train`` whose hyperparameters the first intermediate training starts
+    from (and, with one round, ``train``: the dataset carries them), as a Monte Carlo study's pilot.
     """
     from .config import MAX_SAMPLES, MAX_SEED
     from .sim.collect import collect as _collect
@@ -209,6 +212,11 @@ def collect(
         raise GpnftError(f"seed: must be an integer in [0, {MAX_SEED}], got {seed!r}")
     if rounds is not None and (isinstance(rounds, bool) or not isinstance(rounds, int) or not 1 <= rounds <= 20):
         raise GpnftError(f"rounds: must be an integer in [1, 20], got {rounds!r}")
+    warm = None
+    if warm_start is not None:
+        from .gp.exact import warm_start_of, warm_start_source
+
+        warm = warm_start_of(warm_start_source(warm_start, scenario))
     return _collect(
         scenario,
         samples,
@@ -218,6 +226,7 @@ def collect(
         rounds=rounds,
         log=log or (lambda _text: None),
         progress_factory=progress_factory,
+        warm_start=warm,
     )
 
 

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import platform
+from functools import cache
 from importlib import metadata
 
 # distribution names whose versions are recorded beside every result
-DISTRIBUTIONS = ("mujoco", "numpy", "scipy", "scikit-learn", "rerun-sdk")
+DISTRIBUTIONS = ("mujoco", "numpy", "scipy", "scikit-learn", "rerun-sdk", "numba")
 
 
+@cache  # installed versions do not change while a process runs (a lookup costs ~30 ms)
 def _version(dist: str) -> str:
     try:
         return metadata.version(dist)
@@ -17,7 +19,14 @@ def _version(dist: str) -> str:
 
 
 def versions() -> dict[str, str]:
-    """``{"gpnft": ..., "mujoco": ..., ..., "python": ...}``; read from the installed metadata (no imports)."""
+    """``{"gpnft": ..., "mujoco": ..., ..., "python": ..., "kernels": ...}``; read from the installed
+    metadata (no imports). ``kernels``: "compiled" when the per-step kernels run (gpnft/kernels), else "numpy"."""
     from . import __version__
+    from .kernels.jit import enabled
 
-    return {"gpnft": __version__, **{d: _version(d) for d in DISTRIBUTIONS}, "python": platform.python_version()}
+    return {
+        "gpnft": __version__,
+        **{d: _version(d) for d in DISTRIBUTIONS},
+        "python": platform.python_version(),
+        "kernels": "compiled" if enabled() else "numpy",
+    }

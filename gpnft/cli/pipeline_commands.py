@@ -81,6 +81,9 @@ def collect(
     seed: int | None = typer.Option(None, "--seed", help="Random seed (default: collect.seed)"),
     rounds: int | None = typer.Option(None, "--rounds", help="Rollout rounds (default: collect.rounds)"),
     model: Path | None = typer.Option(None, "--model", "-m", help="Collect under GP-NFTTSM with this model"),
+    warm_start: Path | None = typer.Option(
+        None, "--warm-start", help="GP model (gpnft train) whose hyperparameters the trainings start from"
+    ),
     set_: list[str] = typer.Option([], "--set", help="Override any field: section.field=value"),
     quiet: bool = typer.Option(False, "--quiet", "-q"),
 ) -> None:
@@ -111,7 +114,8 @@ def collect(
             return bars[-1]
 
         try:
-            ds = api.collect(sc, samples, strategy, seed, model=model, rounds=rounds, log=typer.echo, progress_factory=factory)
+            options = {"model": model, "rounds": rounds, "warm_start": warm_start}
+            ds = api.collect(sc, samples, strategy, seed, log=typer.echo, progress_factory=factory, **options)
         finally:
             for b in bars:
                 b.close()

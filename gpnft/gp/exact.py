@@ -28,7 +28,7 @@ from ..errors import DataError, GpnftError
 from ..files import json_default, write_npz
 from .checks import check_hyperparameters, check_meta, short_repr
 from .dataset import Dataset
-from .features import FeatureWriter
+from .features import FeatureWriter, feature_names
 from .io import FORMAT, SCALING_AND_KERNEL_NDIM, first_line, load_npz, scaling_and_kernel_arrays
 from .kernels import bound_name, kernel_params, pivoted_cholesky_points, rbf, sklearn_kernel
 
@@ -292,6 +292,18 @@ def train_options(
     if n_fit - (int(round(h * n_fit)) if h > 0 else 0) < 2:
         raise GpnftError(f"holdout: {h:g} of {n_fit} points leaves fewer than 2 to fit; lower it or collect more samples")
     return opts
+
+
+def warm_start_source(path: str | Path, scenario) -> GPModel:
+    """The exact GP model file ``path`` as a warm start for ``scenario``'s training (same axes and inputs)."""
+    meta = load_npz(path, {})[1]
+    if meta.get("format", FORMAT) != FORMAT:
+        raise DataError(f"{path}: --warm-start takes a model of gpnft train (format {FORMAT}), not {meta.get('format')!r}")
+    model = load_gp(path)
+    names = feature_names(scenario.gp.features, scenario.axes, scenario.gp.phase_periods)
+    if list(model.meta.get("axes", [])) != list(scenario.axes) or list(model.meta.get("feature_names", [])) != names:
+        raise DataError(f"{path}: --warm-start model has other axes or GP inputs than the scenario ({scenario.source})")
+    return model
 
 
 def warm_start_of(model: GPModel) -> list[dict]:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from functools import cache
 from types import FunctionType
 
 __all__ = ["Kernel", "device", "disabled", "enabled", "kernel", "numba_version"]
@@ -24,6 +25,7 @@ _DEVICES: list[Callable] = []  # the device functions, as written
 _COMPILED_DEVICES: dict[Callable, Callable] = {}  # device function -> its numba dispatcher
 
 
+@cache
 def numba_version() -> str | None:
     """The importable numba's version, or None."""
     try:

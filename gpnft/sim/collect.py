@@ -154,12 +154,15 @@ def collect(
     rounds: int | None = None,
     log: Callable[[str], None] = print,
     progress_factory: Callable[[int, str], Callable[[int], None]] | None = None,
+    warm_start: list[dict] | None = None,
 ) -> Dataset:
     """Algorithm 1 with the config's (or given) strategy, controller and number of rounds.
 
     With ``rounds`` = R > 1 (rollout only), round r >= 2 trains a GP on round r-1's data
     and re-collects under GP-NFTTSM with it, so the data lie near the trajectory the
     compensated loop really flies (the paper's Remark 4); the file keeps the last round.
+    Each intermediate training starts from the previous one's hyperparameters, the first from
+    ``warm_start`` (``gpnft.gp.exact.warm_start_of`` of another model) or, without it, the cold start.
     """
     from ..controllers import NFTTSM
     from ..gp.exact import train_gp, warm_start_of
@@ -175,7 +178,7 @@ def collect(
         ctrl = make_controller(name, sc, model_path)
         ds = collect_rollout(sc, samples, seed, ctrl, progress=bar(steps, f"round 1 ({name})"))
         history = [name]
-        warm = None
+        warm = warm_start
         for r in range(2, (rounds or sc.collect.rounds) + 1):
             log(f"round {r}: training an intermediate GP on {len(ds.X)} points")
             gp = train_gp(
@@ -189,14 +192,15 @@ def collect(
                 seed=seed,
                 log=log,
                 fit_points=sc.gp.fit_points,
+                warm_start=warm,
             )
             warm = warm_start_of(gp)
             ctrl = NFTTSM(sc.controllers.nfttsm, compensator=offline_predictor(sc, gp), name="gp-nfttsm")
             ds = collect_rollout(sc, samples, seed, ctrl, progress=bar(steps, f"round {r} (gp-nfttsm)"))
             history.append("gp-nfttsm")
         ds.meta["rounds"] = history
-        if warm is not None:  # the last intermediate GP's hyperparameters: a warm start for the final training
-            ds.meta["gp_warm_start"] = warm
+        if warm is not None:  # the last intermediate GP's (or, with one round, the given) hyperparameters:
+            ds.meta["gp_warm_start"] = warm  # the final training's warm start
     ds.meta["gp_defaults"] = {
         "ard": sc.gp.ard,
         "restarts": sc.gp.restarts,

@@ -30,7 +30,7 @@ from ..config import Scenario
 from ..config.distributions import draw_overrides, flatten
 from ..errors import ConfigError, GpnftError, Interrupted, describe_exception
 from ..files import write_json, write_text
-from .montecarlo_plan import METRICS, RESULTS, STUDY, Study, needs_model, plan
+from .montecarlo_plan import METRICS, PILOT, RESULTS, STUDY, Study, needs_model, plan
 from .scenario_text import ConfigText
 
 # ----------------------------------------------------------------------------- the task
@@ -44,8 +44,25 @@ def _train_as_cli(ds):
     """``gpnft train DATA`` with its defaults: every option the dataset carries (gp_defaults), seed 0."""
     from ..gp.exact import train_gp
 
-    warm = ds.meta.get("gp_warm_start")  # the collection's last intermediate GP: the optimiser starts there (as gpnft train)
+    warm = ds.meta.get("gp_warm_start")  # the collection's last intermediate GP (or the pilot): as gpnft train
     return train_gp(ds.X, ds.Y, ds.meta, seed=0, log=_silent, warm_start=warm, **ds.meta.get("gp_defaults", {}))
+
+
+def pilot_model(config_text: str, overrides: list[str], controllers: list[str]):
+    """``montecarlo.warm_start: pilot``: a GP trained (cold) on round 1 of the undrawn scenario, whose
+    hyperparameters every sample's first training starts from; None when no controller needs a GP or
+    the study asks for cold starts."""
+    from ..gp.exact import train_gp
+    from ..sim.collect import collect
+
+    sc = ConfigText(config_text).load(overrides)
+    if sc.montecarlo.warm_start != "pilot" or not any(needs_model(c, sc) for c in controllers):
+        return None
+    ds = collect(sc, sc.collect.samples, sc.collect.strategy, sc.collect.seed, rounds=1, log=_silent)
+    g = sc.gp
+    gp = train_gp(ds.X, ds.Y, ds.meta, ard=g.ard, restarts=g.restarts, holdout=0.0, noise_floor=g.noise_floor, seed=0,
+                  log=_silent, fit_points=g.fit_points)  # fmt: skip
+    return gp
 
 
 def _run(sc: Scenario, name: str, model_path: Path | None) -> dict:
@@ -67,8 +84,11 @@ def _run(sc: Scenario, name: str, model_path: Path | None) -> dict:
     }
 
 
-def run_sample(config_text: str, overrides: list[str], seed: int, controllers: list[str]) -> dict:
-    """One sample's whole pipeline; never raises for a problem of the sample itself.
+def run_sample(
+    config_text: str, overrides: list[str], seed: int, controllers: list[str], warm_start: list[dict] | None = None
+) -> dict:
+    """One sample's whole pipeline; never raises for a problem of the sample itself. ``warm_start``: where
+    its first GP training starts (:func:`pilot_model`'s hyperparameters), else the cold start.
 
     Returns ``{"seed", "draws": [field=value...], "error": "stage: reason" | None,
     "collect_s", "train_s", "sample_s", "runs": [{"controller", "status", "reason", "axes", "run_s"}]}``.
@@ -90,7 +110,7 @@ def run_sample(config_text: str, overrides: list[str], seed: int, controllers: l
             if any(needs_model(c, sc) for c in controllers):
                 stage = "collect"
                 t1 = time.perf_counter()
-                ds = collect(sc, sc.collect.samples, sc.collect.strategy, sc.collect.seed, log=_silent)
+                ds = collect(sc, sc.collect.samples, sc.collect.strategy, sc.collect.seed, log=_silent, warm_start=warm_start)
                 out["collect_s"] = time.perf_counter() - t1
                 stage = "train"
                 t1 = time.perf_counter()
@@ -259,9 +279,15 @@ def run_study(
             raise GpnftError(f"{out / STUDY}: made by another study (its {diff[0]} differs); use another --out")
     rows = read_rows(results, study.columns, study.per_sample) if resume else []
 
+    pilot = None
+
     def start_files() -> None:  # only once the engine is up: a refused --scheduler writes nothing
         out.mkdir(parents=True, exist_ok=True)
         write_json(out / STUDY, study.identity())
+        if pilot is not None:
+            from ..gp.exact import save_gp
+
+            save_gp(pilot, out / PILOT)  # for the rerun commands (gpnft collect --warm-start)
         write_text(results, _csv_text(rows, study.columns, header=True))  # whole samples only
 
     done = {r["seed"] for r in rows}
@@ -271,7 +297,19 @@ def run_study(
     if not todo:
         start_files()
         return [r for r in rows if r["seed"] in wanted], "", 0
-    tasks = {s: (study.text.text, study.overrides, s, study.controllers) for s in todo}
+    t0 = time.perf_counter()
+    try:
+        pilot = pilot_model(study.text.text, study.overrides, study.controllers)
+    except Exception as exc:  # the samples report their own failures; without a pilot they start cold
+        log(f"pilot GP failed ({describe_exception(exc)}): every sample trains from the cold start")
+        pilot = None
+    warm = None
+    if pilot is not None:
+        from ..gp.exact import warm_start_of
+
+        warm = warm_start_of(pilot)
+        log(f"pilot GP (every sample's training starts from it) in {time.perf_counter() - t0:.1f} s: {out / PILOT}")
+    tasks = {s: (study.text.text, study.overrides, s, study.controllers, warm) for s in todo}
     bar = None
     try:
         with Engine(jobs=min(jobs, len(todo)), scheduler=scheduler, log=log) as engine:

@@ -18,6 +18,7 @@ RESULTS = "results.csv"
 
 
 STUDY = "study.json"
+PILOT = "pilot_model.npz"  # montecarlo.warm_start: pilot, the GP every sample's first training starts from
 
 
 METRICS = (*METRIC_COLUMNS, "d_rmse_ratio")
@@ -72,7 +73,10 @@ class Study:
         cmds = []
         model = ""
         if needs_model(controller, self.scenario):
-            cmds.append(f"gpnft collect {cfg} --out {d}/data.npz {sets}")
+            warm = ""
+            if self.scenario.montecarlo.warm_start == "pilot":
+                warm = f" --warm-start {shlex.quote(str(self.out / PILOT))}"
+            cmds.append(f"gpnft collect {cfg} --out {d}/data.npz{warm} {sets}")
             cmds.append(f"gpnft train {d}/data.npz --out {d}/model.npz")
             model = f" -m {d}/model.npz"
         cmds.append(f"gpnft run {cfg} -c {controller}{model} --out {d}/{controller} {sets}")
