@@ -378,3 +378,21 @@ def test_unknown_flag_and_command_are_one_line(tmp_path, monkeypatch):
     line = error_line(invoke("run", ARM, "--duration", "soon"))
     assert line.startswith("error: Invalid value for '--duration':")
     assert files_under(tmp_path) == set()
+
+
+def test_collect_warm_start_refuses_a_model_of_other_inputs_and_a_sparse_model_in_one_line(tmp_path):
+    from gpnft.gp.exact import save_gp, train_gp
+    from gpnft.gp.sparse import SparseGP, save_sparse
+
+    rng = np.random.default_rng(0)
+    X, Y = rng.uniform(-1, 1, (40, 3)), rng.normal(size=(40, 2))
+    meta = {"axes": ["j1", "j2"], "features": ["q", "t"], "feature_names": ["q[j1]", "q[j2]", "t"], "scenario": "other"}
+    exact = train_gp(X, Y, meta, ard=False, holdout=0.0, seed=0, log=lambda *_: None)
+    other = save_gp(exact, tmp_path / "other.npz")
+    sparse = save_sparse(SparseGP.from_exact(exact, 10), tmp_path / "sparse.npz")
+    out = tmp_path / "d.npz"
+    line = error_line(invoke("collect", "arm", "--out", out, "-q", "--warm-start", other))
+    assert line == f"error: {other}: --warm-start model has other axes or GP inputs than the scenario ({ROOT / 'configs' / 'arm.yaml'})"
+    line = error_line(invoke("collect", "arm", "--out", out, "-q", "--warm-start", sparse))
+    assert line.startswith(f"error: {sparse}: --warm-start takes a model of gpnft train (format gpnft-gp/1), not ")
+    assert not out.exists()

@@ -196,11 +196,16 @@ def test_a_failing_sample_is_recorded_and_the_study_goes_on(tmp_path, arm_path):
     assert f"{6 - len(bad)} | 0 | {len(bad)} |" in (tmp_path / "summary.md").read_text()
 
 
-def test_the_printed_commands_rerun_a_sample_exactly(tmp_path, arm_path):
-    res = _mc(arm_path, tmp_path / "mc", "-n", "2", "--seed", "4", "-j", "1", "--controllers", "gp-nfttsm")
+@pytest.mark.parametrize("warm", ["none", "pilot"])
+def test_the_printed_commands_rerun_a_sample_exactly(tmp_path, arm_path, warm):
+    """Also with the pilot warm start (two rounds: the pilot starts the intermediate training; the
+    rerun's gpnft collect gets it with --warm-start from the study's folder)."""
+    sets = ["--set", f"montecarlo.warm_start={warm}", "--set", f"collect.rounds={2 if warm == 'pilot' else 1}"]
+    res = _mc(arm_path, tmp_path / "mc", "-n", "2", "--seed", "4", "-j", "1", "--controllers", "gp-nfttsm", *sets)
     assert res.exit_code == 0, res.output
+    assert (tmp_path / "mc" / "pilot_model.npz").exists() == (warm == "pilot")
     row = next(r for r in _rows(tmp_path / "mc" / "results.csv") if r["seed"] == "5" and r["axis"] == "j2")
-    study = plan(arm_path, SMALL[1::2], ["gp-nfttsm"], 2, 4, tmp_path / "mc")
+    study = plan(arm_path, [*SMALL[1::2], *sets[1::2]], ["gp-nfttsm"], 2, 4, tmp_path / "mc")
     draws = [f"{t}={row['set:' + t]}" for t in study.targets]
     for cmd in study.rerun_commands(5, draws, "gp-nfttsm"):
         args = [a.replace("runs/rerun-5", str(tmp_path / "rerun")) for a in shlex.split(cmd)[1:]]

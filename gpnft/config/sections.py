@@ -339,9 +339,10 @@ class MonteCarloConfig:
     ``draw`` maps config paths to distribution strings (grammar in gpnft/config/distributions.py),
     e.g. ``plant.nominal.m1: truth * uniform(0.7, 1.3)``; nested mappings mean dotted paths.
     A controller succeeds on an axis when its run is ok, Tp <= ``tp_max`` (s; any finite Tp
-    when unset) and |e(T)| <= ``e_max`` (per axis; unchecked when unset). ``warm_start``: "pilot"
-    (default) starts every sample's GP training from the hyperparameters of one pilot GP trained before
-    the samples on the undrawn scenario (docs/gp-speed.md); "none": every sample from the cold start.
+    when unset) and |e(T)| <= ``e_max`` (per axis; unchecked when unset). ``warm_start``: "none"
+    (default): every sample's GP training from the cold start; "pilot" starts it from the
+    hyperparameters of one pilot GP trained before the samples on the undrawn scenario (faster, but
+    not lossless: docs/gp-speed.md).
     """
 
     draw: dict = field(default_factory=dict)
@@ -351,8 +352,9 @@ class MonteCarloConfig:
     worst: int = field(default=5, metadata=_check(positive))
     format: Literal["csv", "parquet"] = "csv"
     # pilot: the study first trains one GP on round 1 of the undrawn scenario; every sample's first
-    # training starts from its hyperparameters (a warm start, deterministic whatever the scheduling)
-    warm_start: Literal["pilot", "none"] = "pilot"
+    # training starts from its hyperparameters (a warm start, deterministic whatever the scheduling).
+    # Off by default: it can end in a worse local optimum (docs/gp-speed.md, "Monte Carlo cost")
+    warm_start: Literal["pilot", "none"] = "none"
 
 
 @dataclass(frozen=True)
