@@ -392,7 +392,7 @@ def test_collect_warm_start_refuses_a_model_of_other_inputs_and_a_sparse_model_i
     sparse = save_sparse(SparseGP.from_exact(exact, 10), tmp_path / "sparse.npz")
     out = tmp_path / "d.npz"
     line = error_line(invoke("collect", "arm", "--out", out, "-q", "--warm-start", other))
-    assert line == f"error: {other}: --warm-start model has other axes or GP inputs than the scenario ({ROOT / 'configs' / 'arm.yaml'})"
+    assert line == f"error: {other}: --warm-start model has other axes or GP inputs than the scenario ({ARM})"
     line = error_line(invoke("collect", "arm", "--out", out, "-q", "--warm-start", sparse))
     assert line.startswith(f"error: {sparse}: --warm-start takes a model of gpnft train (format gpnft-gp/1), not ")
     assert not out.exists()
