@@ -230,7 +230,7 @@ class OnlineGP:
         self.after_step_of_law = None
         if self._compiled is not None:
             self.predict_step = self._predict_step_compiled  # one call less per step
-            remember, Hu, S = self._compiled[0], self._compiled[14], self._S
+            remember, Hu, S = self._compiled[0], self._compiled[-1], self._S
             self.after_step_of_law = lambda x, u, a: remember(x.data, u, Hu, S)  # Estimator.after_step, direct
 
     def _compiled_step(self, rows: int) -> tuple | None:
@@ -246,40 +246,26 @@ class OnlineGP:
         p = self.prior
         if p is not None:
             S[kern.M1] = p.M + 1
-            PT, prior_s = np.ascontiguousarray(p._P.transpose(0, 2, 1)), np.asarray(p._prior_s, float)
+            P = np.asarray(p._P, float)
+            PT, Pmean, n_out = np.ascontiguousarray(P.transpose(0, 2, 1)), np.ascontiguousarray(P[:, 0, :]), n
+            prior_s = np.asarray(p._prior_s, float)
         else:
             S[kern.M1] = 1
-            PT, prior_s = np.zeros((n, 1, 1)), np.zeros(n)
+            PT, Pmean, prior_s, n_out = np.zeros((n, 1, 1)), np.zeros((n, 1)), np.zeros(n), 0
         gather, freq = kern.gather_plan(self._writer, n)
+        Wc, bsq, const = kern.split_matrix(self._Wu, n_out, int(S[kern.M1]), rows)
         out = np.zeros((rows + D, 2))  # [log-kernels; features] of [label's input, step k's input]
         parts = (
-            gather, freq, np.zeros((2, F)), np.zeros((2 * F + 1, 2)), np.ascontiguousarray(self._Wu), out, out[:rows],
-            out[rows:], PT, prior_s, np.asfortranarray(self.W0), np.zeros((n, n + 1)),
+            gather, freq, np.zeros((2, F)), np.zeros((F, 2)), Wc, bsq, const, out, out[:rows], out[rows:], PT, Pmean,
+            prior_s, np.asfortranarray(self.W0), np.zeros((n, n + 1)),
         )  # fmt: skip
         x, c = StepInput(n), [a.copy(order="K") for a in parts]  # the same memory layouts: no recompilation
         x.H0[:] = np.eye(n)
         S1, V1, Wh1, Dh1 = (a.copy(order="K") for a in (S, self._V, self._Wh, self._Dh))
-        remember(x.data, np.zeros(n), c[11], S1)
-        inputs(x.data, 0.0, c[0], c[1], self.x_mean, c[2], c[3], c[4], c[5], S1)
-        step(
-            c[6],
-            c[7],
-            PT,
-            prior_s,
-            c[10],
-            Wh1,
-            self._P0f,
-            Dh1,
-            V1,
-            S1,
-            c[11],
-            x.data,
-            True,
-            np.zeros(n),
-            np.zeros(n),
-            self._series,
-            1 << 62,
-        )
+        remember(x.data, np.zeros(n), c[14], S1)
+        inputs(x.data, 0.0, c[0], c[1], self.x_mean, *c[2:8], S1)
+        step(c[8], c[9], PT, Pmean, prior_s, c[13], Wh1, self._P0f, Dh1, V1, S1, c[14], x.data, True, np.zeros(n), np.zeros(n),
+             self._series, 1 << 62)  # fmt: skip
         return (remember, inputs, step, *parts)
 
     def _features(self, raw: np.ndarray, variance: bool) -> None:
@@ -322,12 +308,12 @@ class OnlineGP:
     def _predict_step_compiled(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
         """The update with the pending label and the prediction at step k: two compiled calls and exp.
         The series' update_us is then the time of the second call (update and prediction together)."""
-        _, inputs, step, gather, freq, feat, UT, Wu, out, K, Phi, PT, prior_s, W0, Hu = self._compiled
+        _, inputs, step, gather, freq, feat, C, Wc, bsq, const, out, K, Phi, PT, Pmean, prior_s, W0, Hu = self._compiled
         S, k, every = self._S, self._step, self.variance_every
-        inputs(x.data, x.t, gather, freq, self.x_mean, feat, UT, Wu, out, S)
+        inputs(x.data, x.t, gather, freq, self.x_mean, feat, C, Wc, bsq, const, out, S)
         np.exp(K, out=K)
         t0 = _clock()
-        step(K, Phi, PT, prior_s, W0, self._Wh, self._P0f, self._Dh, self._V, S, Hu, x.data, every == 1 or k % every == 0,
+        step(K, Phi, PT, Pmean, prior_s, W0, self._Wh, self._P0f, self._Dh, self._V, S, Hu, x.data, every == 1 or k % every == 0,
              mean_out, var_out, self._series, k)  # fmt: skip
         if k < self.capacity:
             self._series[k, 2] = (_clock() - t0) * 1e-3
@@ -390,7 +376,7 @@ class OnlineGP:
 
     def after_step(self, x: StepInput, u: np.ndarray) -> None:
         if self._compiled is not None:
-            self._compiled[0](x.data, u, self._compiled[14], self._S)
+            self._compiled[0](x.data, u, self._compiled[-1], self._S)
             return
         self._H[:] = x.H0
         self._ub[:, 0] = u

@@ -222,15 +222,16 @@ class SparseGP:
         S[gp_inputs.M1], S[gp_inputs.NAXES], S[gp_inputs.ROWS] = M + 1, n, len(self._W)
         gather, freq = gp_inputs.gather_plan(self._writer, n)
         R = len(self._W)
-        out = np.zeros((R, 1))
+        Wc, bsq, const = gp_inputs.split_matrix(self._W, n, M + 1, R)
+        P = np.asarray(self._P, float)
         parts = (
-            gather, freq, np.zeros((1, F)), np.zeros((2 * F + 1, 1)), np.ascontiguousarray(self._W), out,
-            np.ascontiguousarray(self._P.transpose(0, 2, 1)), np.asarray(self._prior_s, float),
+            gather, freq, np.zeros((1, F)), np.zeros((F, 1)), Wc, bsq, const, np.zeros((R, 1)),
+            np.ascontiguousarray(P.transpose(0, 2, 1)), np.ascontiguousarray(P[:, 0, :]), np.asarray(self._prior_s, float),
             np.zeros((gp_inputs.WORK_ROWS, max(n, M + 1))), S,
         )  # fmt: skip
         c, x = [a.copy(order="K") for a in parts], StepInput(n)
-        inputs(x.data, 0.0, c[0], c[1], self.x_mean, c[2], c[3], c[4], c[5], c[9])
-        step(c[5], c[6], c[7], c[8], c[9], True, np.zeros(n), np.zeros(n))
+        inputs(x.data, 0.0, c[0], c[1], self.x_mean, *c[2:8], c[12])
+        step(c[7], c[8], c[9], c[10], c[11], c[12], True, np.zeros(n), np.zeros(n))
         return (inputs, step, *parts)
 
     def kernel_vectors(self, feat: np.ndarray) -> np.ndarray:
@@ -245,11 +246,11 @@ class SparseGP:
     def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
         k = self._compiled
         if k is not None:  # two compiled calls and exp (the NumPy calls below, written out)
-            inputs, step, gather, freq, feat, UT, W, K, PT, prior_s, V, S = k
-            inputs(x.data, x.t, gather, freq, self.x_mean, feat, UT, W, K, S)
+            inputs, step, gather, freq, feat, C, Wc, bsq, const, K, PT, Pmean, prior_s, V, S = k
+            inputs(x.data, x.t, gather, freq, self.x_mean, feat, C, Wc, bsq, const, K, S)
             np.exp(K, out=K)
             every, k = self.variance_every, self._step
-            step(K, PT, prior_s, V, S, every == 1 or k % every == 0, mean_out, var_out)
+            step(K, PT, Pmean, prior_s, V, S, every == 1 or k % every == 0, mean_out, var_out)
             self._step = k + 1
             return
         self._writer.write(x, self._feat)

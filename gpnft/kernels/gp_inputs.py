@@ -42,12 +42,32 @@ def gather_plan(writer, n: int) -> tuple[np.ndarray, np.ndarray]:
     return gather, freq
 
 
+def split_matrix(Wu: np.ndarray, n_out: int, m1: int, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(Wc (R + D, F), bsq (n_out, F), const (R + D,)) of the predictors' (R + D, 2F + 1) matrix on
+    u = [c, c², 1]: its c² columns are the same for every inducing point of an output (−s_j²/2) and zero on
+    each output's y_mean row and on the Fourier rows, so log k = Wc c + bsq_j · c² (inducing rows) + const,
+    with half the memory and arithmetic. Raises ValueError if Wu does not have that structure."""
+    F = (Wu.shape[1] - 1) // 2
+    sq = Wu[:, F : 2 * F]
+    bsq = np.zeros((n_out, F))
+    for j in range(n_out):
+        block = sq[j * m1 : j * m1 + m1 - 1]
+        if len(block):
+            bsq[j] = block[0]
+        if np.any(block != bsq[j]) or np.any(sq[j * m1 + m1 - 1] != 0.0):
+            raise ValueError("the c² columns differ within an output")
+    if np.any(sq[rows:] != 0.0):
+        raise ValueError("the Fourier rows have c² terms")
+    return np.ascontiguousarray(Wu[:, :F]), bsq, np.ascontiguousarray(Wu[:, 2 * F])
+
+
 @kernel
-def inputs(data, t, gather, freq, x_mean, feat, UT, Wu, out, S):
+def inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S):
     """Step k's input into the last row of feat (r, F), r = 1 or 2; with r = 2 and a label pending, row 0
     becomes the label's input (step k-1's input, still in row 1, with its q'' slot set to q''_k). Column
-    i of UT (2F+1, r) is [x_i - x̄, (x_i - x̄)², 1] (zero for a row without an input); out (R + D, r) =
-    Wu UT (one BLAS product): rows :R the log-kernels, rows R: the features, to which cos is applied here."""
+    i of C (F, r) is x_i - x̄ (zero for a row without an input); out (R + D, r) = Wc C (one BLAS product)
+    + bsq_j · c² on the inducing rows of output j + const (:func:`split_matrix`): rows :R the
+    log-kernels, rows R: the features, to which cos is applied here."""
     n = int(S[NAXES])
     F = feat.shape[1]
     last = feat.shape[0] - 1
@@ -67,21 +87,29 @@ def inputs(data, t, gather, freq, x_mean, feat, UT, Wu, out, S):
     for r in range(last + 1):
         on = r == last or label
         for j in range(F):
-            c = feat[r, j] - x_mean[j] if on else 0.0
-            UT[j, r] = c
-            UT[F + j, r] = c * c
-        UT[2 * F, r] = 1.0 if on else 0.0
-    np.dot(Wu, UT, out)
-    for c in range(int(S[ROWS]), out.shape[0]):
-        for r in range(last + 1):
-            out[c, r] = math.cos(out[c, r])
+            C[j, r] = feat[r, j] - x_mean[j] if on else 0.0
+    np.dot(Wc, C, out)
+    m1 = int(S[M1])
+    rows = int(S[ROWS])
+    for r in range(last + 1):
+        for j in range(bsq.shape[0]):
+            sq = 0.0
+            for f in range(F):
+                sq += bsq[j, f] * (C[f, r] * C[f, r])
+            base = j * m1
+            for m in range(m1 - 1):
+                out[base + m, r] += sq + const[base + m]
+            out[base + m1 - 1, r] += const[base + m1 - 1]
+        for c in range(rows, out.shape[0]):
+            out[c, r] = math.cos(out[c, r] + const[c])
 
 
 @device
-def offline(K, r, PT, prior_s, V, m1, n, variance):
+def offline(K, r, PT, Pmean, prior_s, V, m1, n, variance):
     """V[MU_OFF] (n,): the offline mean at input r (column r of K, (n (M+1), inputs), exp'd); with
     ``variance`` also V[V_OFF] (n,) = max(prior_s - |w|², 0), w = rows 1..M of P k. PT (n, M+1, M+1) is
-    P transposed (row 0 of P: the mean with y_mean; rows 1..M: y_std R). With no prior (R = 0) both are 0."""
+    P transposed (row 0 of P: the mean with y_mean; rows 1..M: y_std R), Pmean (n, M+1) its row 0
+    (contiguous, for the steps without variance). With no prior (R = 0) both are 0."""
     if K.shape[0] == 0:
         for j in range(n):
             V[MU_OFF, j] = 0.0
@@ -105,16 +133,16 @@ def offline(K, r, PT, prior_s, V, m1, n, variance):
         else:
             acc = 0.0
             for c in range(m1):
-                acc += PT[j, c, 0] * K[base + c, r]
+                acc += Pmean[j, c] * K[base + c, r]
             V[MU_OFF, j] = acc
 
 
 @kernel
-def sparse_step(K, PT, prior_s, V, S, variance, mean_out, var_out):
+def sparse_step(K, PT, Pmean, prior_s, V, S, variance, mean_out, var_out):
     """The sparse predictor's mean (n,) and variance (n,) at the input of K's column 0 (the variance kept
     from the last ``variance`` step otherwise)."""
     n = mean_out.shape[0]
-    offline(K, 0, PT, prior_s, V, int(S[M1]), n, variance)
+    offline(K, 0, PT, Pmean, prior_s, V, int(S[M1]), n, variance)
     for j in range(n):
         mean_out[j] = V[MU_OFF, j]
         var_out[j] = V[V_OFF, j]

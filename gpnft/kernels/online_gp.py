@@ -57,7 +57,7 @@ def remember(data, u, Hu, S):
 
 
 @kernel
-def step(K, Phi, PT, prior_s, W0, Wh, P0, Dh, V, S, Hu, data, variance, mean_out, var_out, series, k):
+def step(K, Phi, PT, Pmean, prior_s, W0, Wh, P0, Dh, V, S, Hu, data, variance, mean_out, var_out, series, k):
     """The pending label's update, then d̂_k (mean_out, n) and its variance (var_out, n) at step k's input.
 
     K (n (M+1), 2) exp'd offline kernel values and Phi (D, 2) features, column 0 the label's input,
@@ -71,7 +71,7 @@ def step(K, Phi, PT, prior_s, W0, Wh, P0, Dh, V, S, Hu, data, variance, mean_out
         _label(Hu, data, V, n)
         S[ALPHA] *= S[LAM]
         S[B] *= S[SQRT_LAM]
-        offline(K, 0, PT, prior_s, V, m1, n, False)
+        offline(K, 0, PT, Pmean, prior_s, V, m1, n, False)
         q = _gain(Phi, 0, W0, Wh, P0, Dh, V, S, n, D, MEAN_LAB)
         s = q + S[NOISE2]
         lam = S[LAM]
@@ -103,7 +103,7 @@ def step(K, Phi, PT, prior_s, W0, Wh, P0, Dh, V, S, Hu, data, variance, mean_out
                 for j in range(n):
                     Wh[d, j] *= b
             S[B] = 1.0
-    offline(K, 1, PT, prior_s, V, m1, n, variance)
+    offline(K, 1, PT, Pmean, prior_s, V, m1, n, variance)
     q = _gain(Phi, 1, W0, Wh, P0, Dh, V, S, n, D, -1)
     for i in range(n):
         mean_out[i] = V[MU_OFF, i] + V[ON, i]
