@@ -91,18 +91,8 @@ def step(K, Phi, PT, Pmean, prior_s, W0, Wh, P0, Dh, V, S, Hu, data, variance, m
                 Dh[e, d] += V[G, e] * gd
         S[LABELS] += 1.0
         S[PENDING] = 0.0
-        if S[ALPHA] < S[RESCALE]:
-            a = S[ALPHA]
-            for d in range(D):
-                for e in range(D):
-                    Dh[e, d] *= a
-            S[ALPHA] = 1.0
-        if S[B] < S[RESCALE]:
-            b = S[B]
-            for d in range(D):
-                for j in range(n):
-                    Wh[d, j] *= b
-            S[B] = 1.0
+        _fold(Dh, S, ALPHA)
+        _fold(Wh, S, B)
     offline(K, 1, PT, Pmean, prior_s, V, m1, n, variance)
     q = _gain(Phi, 1, W0, Wh, P0, Dh, V, S, n, D, -1)
     for i in range(n):
@@ -114,6 +104,17 @@ def step(K, Phi, PT, Pmean, prior_s, W0, Wh, P0, Dh, V, S, Hu, data, variance, m
     if k < series.shape[0]:
         series[k, 0] = D
         series[k, 1] = S[LABELS]
+
+
+@device
+def _fold(A, S, i):
+    """A *= S[i] and S[i] = 1 once S[i] < S[RESCALE]: a forgetting scalar folded into its array before it underflows."""
+    if S[i] < S[RESCALE]:
+        a = S[i]
+        for c in range(A.shape[1]):
+            for r in range(A.shape[0]):
+                A[r, c] *= a
+        S[i] = 1.0
 
 
 @device
