@@ -99,7 +99,7 @@ def _rows(args) -> dict:
         rows["gp-nfttsm exact (variance every step)"] = lambda: loop(exact, make_controller("gp-nfttsm", exact, args.model))
         for M in [int(v) for v in args.sizes.split(",") if v.strip()]:
             s = with_gp(var1, method="sparse", size=M, online=False)
-            est = make_controller('gp-nfttsm', s, args.model).compensator
+            est = make_controller("gp-nfttsm", s, args.model).compensator
             label = f"gp-nfttsm sparse M <= {M} (M = {getattr(est, 'model', est).M})"
             rows[label] = lambda s=s: loop(s, make_controller("gp-nfttsm", s, args.model))
         so = with_gp(var1, online=True)
