@@ -22,7 +22,7 @@ import gpnft.controllers.nfttsm as nfttsm_module
 from gpnft.controllers.base import StepInput
 from gpnft.controllers.estimators import NoEstimate
 from gpnft.controllers.nfttsm import NFTTSM
-from gpnft.kernels import jit
+from gpnft.kernels import jit, law25
 from gpnft.plants.scenario import load_scenario
 from gpnft.sim.loop import simulate
 from gpnft.sim.runner import make_controller
@@ -42,8 +42,8 @@ _c_pow = np.frompyfunc(_libm.pow, 2, 1)
 def libm_power(base, exponent, out):
     """np.power(base, exponent, out) with the C library's pow (NumPy's exact fast paths kept)."""
     e = np.asarray(exponent)
-    if e.ndim == 0 and float(e) in nfttsm_module.FAST_EXPONENTS:
-        return np.power(base, e, out)
+    if e.ndim == 0 and float(e) in nfttsm_module.FAST_EXPONENTS and law25.numpy_fast_powers():
+        return np.power(base, e, out)  # NumPy's x*x, sqrt(x), 1/x (NumPy 2.0 calls pow here instead)
     with np.errstate(all="ignore"):
         out[...] = _c_pow(base, np.broadcast_to(e, np.shape(base))).astype(float)
     return out
@@ -122,8 +122,6 @@ def test_compiled_law_equals_numpy_law_bit_for_bit_with_the_same_pow(numpy_with_
 
 
 def test_the_pure_python_kernel_is_the_compiled_kernel():
-    from gpnft.kernels import law25
-
     c = CONFIGS["arm"]
     n = 3
     C = law25.constants(dataclasses.replace(c, K_c=[3.0] * n, K_max=[9.0] * n), n, -np.ones(n), np.ones(n))

@@ -148,8 +148,8 @@ class NFTTSM(Controller):
         return {"law": "NFTTSM (25)", **asdict(self.cfg), "estimator": est, "compensated": self.compensator is not None}
 
 
-# np.power with a scalar exponent of 2, 0.5 or -1 computes x*x, sqrt(x) or 1/x, which can differ in
-# the last bit from pow(): rows with such an exponent are never stacked into one array-exponent call
+# np.power with a scalar exponent of 2, 0.5 or -1 computes x*x, sqrt(x) or 1/x on NumPy 2.4 (2.0 calls
+# pow), which can differ in the last bit from pow(): such rows are never stacked into one array-exponent call
 FAST_EXPONENTS = (2.0, 0.5, -1.0)
 _sub, _abs, _sign, _pow, _mul, _add, _div = np.subtract, np.absolute, np.sign, np.power, np.multiply, np.add, np.divide
 _dot, _max, _min = np.dot, np.maximum, np.minimum
