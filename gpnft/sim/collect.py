@@ -161,8 +161,8 @@ def collect(
     With ``rounds`` = R > 1 (rollout only), round r >= 2 trains a GP on round r-1's data
     and re-collects under GP-NFTTSM with it, so the data lie near the trajectory the
     compensated loop really flies (the paper's Remark 4); the file keeps the last round.
-    Each intermediate training starts from the previous one's hyperparameters, the first from
-    ``warm_start`` (``gpnft.gp.exact.warm_start_of`` of another model) or, without it, the cold start.
+    The first intermediate training starts from ``warm_start`` (``gpnft.gp.exact.warm_start_of`` of
+    another model) when given, every other one from the cold start.
     """
     from ..controllers import NFTTSM
     from ..gp.exact import train_gp, warm_start_of
@@ -192,7 +192,7 @@ def collect(
                 seed=seed,
                 log=log,
                 fit_points=sc.gp.fit_points,
-                warm_start=warm,
+                warm_start=warm_start if r == 2 else None,
             )
             warm = warm_start_of(gp)
             ctrl = NFTTSM(sc.controllers.nfttsm, compensator=offline_predictor(sc, gp), name="gp-nfttsm")
