@@ -136,7 +136,14 @@ def test_the_pure_python_kernel_is_the_compiled_kernel():
         np.testing.assert_array_equal(s1, s2)
 
 
-RUNS = [("arm", "nfttsm"), ("arm7", "nfttsm"), ("arm_encoder", "nfttsm"), ("rendezvous", "nfttsm")]
+RUNS = [
+    ("arm", "nfttsm"),
+    ("arm7", "nfttsm"),
+    ("arm_encoder", "nfttsm"),
+    ("rendezvous", "nfttsm"),
+    ("panda_servo", "nfttsm"),
+    ("ur5e_servo", "nfttsm"),
+]  # fmt: skip  (the last two: published-style MJCF, servos converted, gripper held)
 
 
 def _run(config, controller, compiled, duration=0.5):
@@ -259,3 +266,49 @@ def test_compiled_sparse_step_equals_the_numpy_step_to_rounding(every):
         np.testing.assert_allclose(m1, m2, rtol=1e-11, atol=1e-12)
         np.testing.assert_allclose(v1, v2, rtol=1e-9, atol=1e-12 * float(np.max(ref._prior_s)))
     assert np.all(v1 >= 0.0)
+
+
+@pytest.mark.parametrize("n", [3, 6])
+def test_compiled_steps_at_other_joint_counts_equal_the_numpy_steps(n):
+    """A cold-start online GP and a sparse predictor of n outputs (a small exact GP on random data),
+    fed the same 40 steps: compiled and NumPy paths agree to rounding."""
+    from gpnft.gp.exact import train_gp
+    from gpnft.gp.online import OnlineGP
+    from gpnft.gp.sparse import SparseGP
+
+    axes = [f"j{i}" for i in range(n)]
+    rng = np.random.default_rng(n)
+    F = 3 * n + 1
+    X = rng.uniform(-1, 1, (60, F))
+    Y = np.stack([np.sin(X[:, i]) + 0.1 * X[:, -1] for i in range(n)], axis=1)
+    meta = {"axes": axes, "features": ["qdd", "qd", "q", "t"], "feature_names": [f"x{i}" for i in range(F)]}
+    exact = train_gp(X, Y, meta, ard=False, holdout=0.0, noise_floor=1e-4, seed=0, log=lambda *_: None)
+    pairs = []
+    for make in (
+        lambda: OnlineGP(None, ["qdd", "qd", "q", "t"], axes, None, budget=16, forgetting=0.99, noise_std=0.05),
+        lambda: SparseGP.from_exact(exact, 15),
+    ):
+        pair = []
+        for compiled in (True, False):
+            gp = make()
+            with jit.disabled() if not compiled else _nothing():
+                gp.prepare(n)
+            assert (gp._compiled is not None) == compiled
+            pair.append(gp)
+        pairs.append(pair)
+    x = StepInput(n)
+    for k in range(40):
+        x.q[:], x.qd[:], x.qdd_last[:] = rng.uniform(-1, 1, (3, n))
+        x.t = 0.01 * k
+        A = rng.normal(size=(n, n))
+        for fast, ref in pairs:
+            (m1, v1), (m2, v2) = np.zeros((2, n)), np.zeros((2, n))
+            fast.predict_step(x, m1, v1)
+            ref.predict_step(x, m2, v2)
+            scale = max(1.0, float(np.abs(m2).max()))  # a mean is a sum of O(scale) terms that may cancel
+            np.testing.assert_allclose(m1, m2, rtol=1e-10, atol=1e-10 * scale)
+            np.testing.assert_allclose(v1, v2, rtol=1e-9, atol=1e-12)
+        x.H0[:] = A @ A.T + n * np.eye(n)
+        u = rng.normal(size=n)
+        for gp in pairs[0]:
+            gp.after_step(x, u)
