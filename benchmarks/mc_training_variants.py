@@ -23,7 +23,7 @@ import numpy as np
 
 from gpnft.gp.exact import save_gp, train_gp, warm_start_of
 from gpnft.plants.scenario import load_scenario
-from gpnft.sim.collect import collect
+from gpnft.sim.collect import collect, train_intermediate
 from gpnft.sim.runner import make_controller, run_controller
 
 DRAWS = (
@@ -50,9 +50,7 @@ def main() -> None:
     dur = [f"simulation.duration={args.duration}"]
     base = load_scenario("arm", dur)
     ds0 = collect(base, base.collect.samples, base.collect.strategy, base.collect.seed, rounds=1, log=_silent)
-    g = base.gp
-    pilot = train_gp(ds0.X, ds0.Y, ds0.meta, ard=g.ard, restarts=g.restarts, holdout=0.0, noise_floor=g.noise_floor,
-                     seed=0, log=_silent, fit_points=g.fit_points)  # fmt: skip
+    pilot = train_intermediate(base, ds0, 0, _silent)  # as gpnft montecarlo's pilot
     variants = [("cold", None, None), ("pilot", warm_start_of(pilot), None)]
     variants += [(f"fit {n}", None, int(n)) for n in args.fit.split(",") if n.strip()]
     for draw in DRAWS:

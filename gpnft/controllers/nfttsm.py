@@ -168,6 +168,12 @@ def _rows(values, n: int) -> np.ndarray:
     return np.repeat(np.asarray(values, dtype=float)[:, None], n, axis=1)
 
 
+def clip_by_max_min(u_low: np.ndarray, u_high: np.ndarray) -> bool:
+    """Whether maximum then minimum equals np.clip for these limits: always except at a bound of ±0
+    (signed zeros), where the law keeps np.clip itself."""
+    return bool(np.all(u_low != 0.0) and np.all(u_high != 0.0))
+
+
 def _compiled_law(c: NFTTSMConfig, n: int, u_low: np.ndarray, u_high: np.ndarray) -> tuple | None:
     """(surface, command, clip or None, C, W) of gpnft/kernels/law25.py, compiled and called once on
     scratch arrays (so no step pays for compilation), or None when kernels are off."""
@@ -178,11 +184,11 @@ def _compiled_law(c: NFTTSMConfig, n: int, u_low: np.ndarray, u_high: np.ndarray
     scratch, one = StepInput(n), np.zeros(n)
     surface(scratch.data, C, W, one)
     command(C, W, one, one.copy(), one, one, True)
-    clip_by_max_min = bool(np.all(u_low != 0.0) and np.all(u_high != 0.0))  # else np.clip (signed zeros)
-    if clip_by_max_min:
+    by_max_min = clip_by_max_min(u_low, u_high)
+    if by_max_min:
         clip(one, C)
     W[:] = 0.0
-    return surface, command, clip if clip_by_max_min else None, C, W
+    return surface, command, clip if by_max_min else None, C, W
 
 
 class _LawBuffers:
@@ -210,5 +216,4 @@ class _LawBuffers:
             D, AD, SG, P, P[0], P[1], P[2], P[3], Y[:2], Y[0], Y[2], Y[3], Z[0], Z[1], Z[2], S2[0], S2[1],
             W, W[0], W[1], W[2], SG[0], SG[1], RR, v, w, sgs, tmp,
         )  # fmt: skip
-        # max then min equals clip except at a bound of ±0 (signed zeros): then np.clip itself
-        self.clip_by_max_min = bool(np.all(u_low != 0.0) and np.all(u_high != 0.0))
+        self.clip_by_max_min = clip_by_max_min(u_low, u_high)

@@ -182,7 +182,7 @@ class OnlineGP:
         fourier[:, :F] = self.Omega / self.x_std
         fourier[:, 2 * F] = self.beta
         if p is not None:
-            p.prepare(n)
+            p.prepare(n, compiled=False)  # its arrays only: the online step evaluates the prior itself
             rows = len(p._W)
             self._Wu = np.vstack([p._W, fourier])
             self._P_sp, self._P_mean = p._P, p._P_mean

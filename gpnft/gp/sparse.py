@@ -163,7 +163,9 @@ class SparseGP:
 
     # ---- the per-step compensator
 
-    def prepare(self, n: int) -> None:
+    def prepare(self, n: int, compiled: bool = True) -> None:
+        """Per-step buffers for n outputs; ``compiled=False``: not the compiled step's (the online GP, which
+        uses this model's arrays in its own step)."""
         F = len(self.x_mean)
         self._writer = FeatureWriter(self.meta["features"], n, self.meta.get("phase_periods"))
         if self._writer.size != F:
@@ -209,7 +211,7 @@ class SparseGP:
         self._var_cache = np.zeros(no)
         self._ysd2 = self.y_std**2  # used by the online GP
         self._step = 0
-        self._compiled = self._compiled_step()
+        self._compiled = self._compiled_step() if compiled else None
 
     def _compiled_step(self) -> tuple | None:
         """The compiled step's kernels and arrays (gpnft/kernels/gp_inputs.py), compiled and run once on

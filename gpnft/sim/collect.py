@@ -142,6 +142,16 @@ def collect_uniform(sc: Scenario, samples: int, seed: int, progress: Callable[[i
     return Dataset(X, D, _meta(sc, "uniform", seed, samples, {"ranges": {k: v.tolist() for k, v in lo_hi.items()}}))
 
 
+def train_intermediate(sc: Scenario, ds: Dataset, seed: int, log: Callable[[str], None], warm_start: list[dict] | None = None):
+    """The GP of an intermediate round of Algorithm 1 (and a Monte Carlo pilot): the scenario's gp
+    settings, no holdout, from ``warm_start``'s hyperparameters or the cold start."""
+    from ..gp.exact import train_gp
+
+    g = sc.gp
+    return train_gp(ds.X, ds.Y, ds.meta, ard=g.ard, restarts=g.restarts, holdout=0.0, noise_floor=g.noise_floor, seed=seed,
+                    log=log, fit_points=g.fit_points, warm_start=warm_start)  # fmt: skip
+
+
 _UNSTABLE = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS)
 
 
@@ -165,7 +175,7 @@ def collect(
     another model) when given, every other one from the cold start.
     """
     from ..controllers import NFTTSM
-    from ..gp.exact import train_gp, warm_start_of
+    from ..gp.exact import warm_start_of
     from ..gp.methods import offline_predictor
     from .runner import make_controller
 
@@ -181,19 +191,7 @@ def collect(
         warm = warm_start
         for r in range(2, (rounds or sc.collect.rounds) + 1):
             log(f"round {r}: training an intermediate GP on {len(ds.X)} points")
-            gp = train_gp(
-                ds.X,
-                ds.Y,
-                ds.meta,
-                ard=sc.gp.ard,
-                restarts=sc.gp.restarts,
-                holdout=0.0,
-                noise_floor=sc.gp.noise_floor,
-                seed=seed,
-                log=log,
-                fit_points=sc.gp.fit_points,
-                warm_start=warm_start if r == 2 else None,
-            )
+            gp = train_intermediate(sc, ds, seed, log, warm_start=warm_start if r == 2 else None)
             warm = warm_start_of(gp)
             ctrl = NFTTSM(sc.controllers.nfttsm, compensator=offline_predictor(sc, gp), name="gp-nfttsm")
             ds = collect_rollout(sc, samples, seed, ctrl, progress=bar(steps, f"round {r} (gp-nfttsm)"))

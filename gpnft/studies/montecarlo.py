@@ -52,17 +52,13 @@ def pilot_model(config_text: str, overrides: list[str], controllers: list[str]):
     """``montecarlo.warm_start: pilot``: a GP trained (cold) on round 1 of the undrawn scenario, whose
     hyperparameters every sample's first training starts from; None when no controller needs a GP or
     the study asks for cold starts."""
-    from ..gp.exact import train_gp
-    from ..sim.collect import collect
+    from ..sim.collect import collect, train_intermediate
 
     sc = ConfigText(config_text).load(overrides)
     if sc.montecarlo.warm_start != "pilot" or not any(needs_model(c, sc) for c in controllers):
         return None
     ds = collect(sc, sc.collect.samples, sc.collect.strategy, sc.collect.seed, rounds=1, log=_silent)
-    g = sc.gp
-    gp = train_gp(ds.X, ds.Y, ds.meta, ard=g.ard, restarts=g.restarts, holdout=0.0, noise_floor=g.noise_floor, seed=0,
-                  log=_silent, fit_points=g.fit_points)  # fmt: skip
-    return gp
+    return train_intermediate(sc, ds, 0, _silent)
 
 
 def _run(sc: Scenario, name: str, model_path: Path | None) -> dict:
