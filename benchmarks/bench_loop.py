@@ -125,6 +125,11 @@ def worker(args) -> None:
     import numpy as np
 
     np.seterr(all="ignore")
+    if not args.blas_pool:  # one BLAS thread, as the gpnft command runs (gpnft/sim/blas.py), in every checkout
+        import scipy.linalg  # noqa: F401
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(limits=1, user_api="blas")
     if args.clock == "cpu":  # the loop's wall_s (and the bare loop) read time.perf_counter at call time
         time.perf_counter = time.thread_time
     rows = _rows(args)
@@ -174,6 +179,7 @@ def main() -> None:
     ap.add_argument("--sizes", default="50,100,200", help="M of the sparse rows")
     ap.add_argument("--naive-steps", type=int, default=500)
     ap.add_argument("--clock", choices=("wall", "cpu"), default="wall", help="steps/s in wall or thread CPU time")
+    ap.add_argument("--blas-pool", action="store_true", help="leave BLAS its thread pool (the gpnft command uses one thread)")
     ap.add_argument("--baseline", type=Path, default=None, help="another checkout whose rows to measure beside these")
     ap.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     args, _ = ap.parse_known_args()
@@ -200,7 +206,8 @@ def main() -> None:
     info, dt = workers[0].ask("info")
     for w in workers:
         w.close()
-    print(f"{info}, {args.steps} steps, best of {args.repeat} interleaved runs, {args.clock} clock")
+    blas = "BLAS thread pool" if args.blas_pool else "one BLAS thread"
+    print(f"{info}, {args.steps} steps, best of {args.repeat} interleaved runs, {args.clock} clock, {blas}")
     head = (
         f"| {'loop':<58} | {'code':<6} | {'steps/s':>9} | {'x bare':>7} | {'x nfttsm':>8} | {'x naive':>8} | "
         f"{'x real time':>11} | {'ctrl µs p50':>11} | {'ctrl µs p99':>11} | {'x before':>8} |"

@@ -34,6 +34,7 @@ _API = (
     "save_model",
     "write_metrics",
     "write_recording",
+    "one_blas_thread",
 )
 _TYPES = {
     "Scenario": "config",
@@ -68,6 +69,7 @@ __all__ = [
     "save_model",
     "write_metrics",
     "write_recording",
+    "one_blas_thread",
     "Scenario",
     "Plant",
     "Rollout",

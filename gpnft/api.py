@@ -341,3 +341,14 @@ def write_recording(
     if gp_info is None:
         gp_info = next((ro.extras["gp"] for ro in rollouts if "gp" in ro.extras), None)
     return _write(path, list(rollouts), model, metrics_markdown, gp_info)
+
+
+def one_blas_thread() -> None:
+    """Run BLAS on one thread for the rest of the process, as the ``gpnft`` command does.
+
+    Call it before building controllers when timing a loop: a control loop's products are small, and
+    a BLAS pool woken by earlier work spins on the other cores long after (docs/loop.md).
+    """
+    from .sim.blas import one_blas_thread as limit
+
+    limit()

@@ -81,3 +81,28 @@ def test_a_slow_controller_is_measured_and_flagged_against_the_configured_budget
     relaxed = dataclasses.replace(sc, simulation=dataclasses.replace(sc.simulation, controller_budget=50.0))
     m = compute_metrics(simulate(relaxed, _Busy(300.0), plant=plant, record_scene=False))
     assert not m["timing"]["over_budget"] and budget_line(m) is None
+
+
+def test_the_cli_runs_blas_on_one_thread():
+    """Every command limits each loaded BLAS (NumPy's and SciPy's, the one numba's kernels call) to one
+    thread before it starts, so no woken thread pool spins beside the control loop."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = (
+        "import json, sys\n"
+        "from threadpoolctl import threadpool_info\n"
+        "import gpnft.cli.core as core\n"
+        "core._root(version=False)\n"
+        "after = [(d['filepath'], d['num_threads']) for d in threadpool_info() if d['user_api'] == 'blas']\n"
+        "print(json.dumps({'after': after}))\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": str(root), "OPENBLAS_NUM_THREADS": "2"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    after = json.loads(out.stdout)["after"]
+    assert len(after) >= 1
+    assert all(threads == 1 for _, threads in after), after

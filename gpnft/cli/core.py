@@ -99,6 +99,9 @@ def _root(
     version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="Print the versions and exit"),
 ) -> None:
     """GP-compensated fixed-time terminal sliding-mode control (Li, Chen & Sun 2025) in MuJoCo."""
+    from ..sim.blas import one_blas_thread
+
+    one_blas_thread()  # before every command: gpnft's products are small or already one per thread
 
 
 CONFIG_HELP = "Scenario YAML file, or a shipped scenario's name (gpnft scenarios), e.g. arm"
