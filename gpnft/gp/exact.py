@@ -207,14 +207,16 @@ def hyper_subset(Xn: np.ndarray, fit: np.ndarray, k: int, rule: str, rng: np.ran
 def _optimise_output(task) -> tuple:
     """Maximum-likelihood hyperparameters of one output (one BLAS thread); wall and CPU seconds of this process."""
     from sklearn.exceptions import ConvergenceWarning
-    from sklearn.gaussian_process import GaussianProcessRegressor
     from threadpoolctl import threadpool_limits
+
+    from .likelihood import fast_regressor_class
 
     X, y, ard, noise_floor, restarts, random_state, start = task
     t0, c0 = time.perf_counter(), time.process_time()
     F = X.shape[1]
     kernel = sklearn_kernel(F, ard, noise_floor, start)
-    gpr = GaussianProcessRegressor(kernel=kernel, n_restarts_optimizer=restarts, random_state=random_state, normalize_y=False)
+    # scikit-learn's regressor and optimiser; the likelihood it evaluates computed without the (N, N, P) tensor
+    gpr = fast_regressor_class()(kernel=kernel, n_restarts_optimizer=restarts, random_state=random_state, normalize_y=False)
     with warnings.catch_warnings(record=True) as caught, threadpool_limits(1):
         # one BLAS thread: at a few hundred points, threads cost more than they give on shared cores
         warnings.simplefilter("always", ConvergenceWarning)
