@@ -143,7 +143,10 @@ RUNS = [
     ("rendezvous", "nfttsm"),
     ("panda_servo", "nfttsm"),
     ("ur5e_servo", "nfttsm"),
-]  # fmt: skip  (the last two: published-style MJCF, servos converted, gripper held)
+    ("arm", "pid"),
+    ("arm7", "pid"),
+    ("rendezvous", "pid"),
+]  # fmt: skip  (panda_servo, ur5e_servo: published-style MJCF, servos converted, gripper held)
 
 
 def _run(config, controller, compiled, duration=0.5):
@@ -163,10 +166,40 @@ def test_closed_loop_runs_are_bit_identical_with_the_same_pow(numpy_with_libm_po
 @pytest.mark.parametrize("config,controller", RUNS)
 def test_closed_loop_runs_agree_to_rounding_with_numpys_own_pow(config, controller):
     a, b = _run(config, controller, True), _run(config, controller, False)
-    for f in ("q", "qd", "u", "s"):
+    for f in ("q", "qd", "u", "s") if controller != "pid" else ("q", "qd", "u"):  # (PID has no surface: s is NaN)
         A, B = getattr(a, f), getattr(b, f)
         scale = np.abs(B).max(axis=0) + 1e-300
         assert np.all(np.abs(A - B).max(axis=0) <= 1e-9 * scale), f
+
+
+@pytest.mark.parametrize("n", [1, 2, 7])
+@pytest.mark.parametrize("limits", [(-5.0, 5.0), (-np.inf, np.inf), (-1.0, 0.0)])
+def test_compiled_pid_equals_numpy_pid_bit_for_bit(n, limits):
+    """Random states, often saturated (the conditional integration's branches), 300 steps: u and the
+    integral equal bit for bit; a bound of 0 (signed zero: np.clip differs) keeps the NumPy path."""
+    from gpnft.config import PIDConfig
+    from gpnft.controllers.pid import PID
+
+    rng = np.random.default_rng(n)
+    cfg = PIDConfig(kp=list(rng.uniform(1, 50, n)), ki=list(rng.uniform(0, 20, n)), kd=list(rng.uniform(0, 5, n)))
+    lo, hi = np.full(n, limits[0]), np.full(n, limits[1])
+    pair = []
+    for compiled in (True, False):
+        ctrl = PID(cfg)
+        with jit.disabled() if not compiled else _nothing():
+            ctrl.reset(n, 1e-3, lo, hi)
+        pair.append(ctrl)
+    a, b = pair
+    assert (a._compiled is not None) == (limits[1] != 0.0) and b._compiled is None
+    x, ua, ub, saturated = StepInput(n), np.zeros(n), np.zeros(n), False
+    for _ in range(300):
+        x.data[:] = rng.normal(scale=0.3, size=x.data.shape)
+        a.compute(x, ua)
+        b.compute(x, ub)
+        np.testing.assert_array_equal(ua, ub)
+        np.testing.assert_array_equal(a.integral, b.integral)
+        saturated |= bool(np.any((ub == lo) | (ub == hi)))
+    assert saturated or not np.isfinite(hi[0])  # the clipped branch was exercised
 
 
 def test_gpnft_jit_0_switches_the_kernels_off():

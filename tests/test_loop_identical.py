@@ -5,7 +5,9 @@ runs) equals, bit for bit, what the checkout before the restructure computes.
 The old code runs in a subprocess: ``GPNFT_BASELINE`` names a checkout of it, or it is taken from
 this repository's history (``git archive`` of BASELINE_COMMIT). tests/_loop_outputs.py writes both.
 This checkout runs with ``GPNFT_JIT=0``, its NumPy path: the compiled kernels equal that path bit for
-bit when both use the same pow (tests/test_kernels.py).
+bit when both use the same pow (tests/test_kernels.py); and with ``GPNFT_FAST_LIKELIHOOD=0``, training
+on scikit-learn's own likelihood evaluation (gpnft/gp/likelihood.py equals it to 1e-10, which moves
+the optimum within the optimiser's tolerance: tests/test_likelihood.py).
 """
 
 from __future__ import annotations
@@ -45,7 +47,7 @@ def _baseline(tmp: Path) -> Path:
 
 
 def _outputs(checkout: Path, out: Path, models: Path) -> dict[str, np.ndarray]:
-    env = {**os.environ, "PYTHONPATH": str(checkout), "GPNFT_JIT": "0"}
+    env = {**os.environ, "PYTHONPATH": str(checkout), "GPNFT_JIT": "0", "GPNFT_FAST_LIKELIHOOD": "0"}
     res = subprocess.run([sys.executable, str(SCRIPT), str(out), str(models)], env=env, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr[-3000:]
     with np.load(out) as z:

@@ -7,6 +7,7 @@ from dataclasses import asdict
 import numpy as np
 
 from ..config import PIDConfig
+from ..kernels import pid as pid_kernel
 from .base import Controller, StepInput
 
 
@@ -35,8 +36,17 @@ class PID(Controller):
         self._raw = np.zeros(n)
         self._free = np.zeros(n, dtype=bool)
         self._unwind = np.zeros(n, dtype=bool)
+        self._compiled = _compiled(self.kp, self.ki, self.kd, self.u_low, self.u_high, dt)
 
     def compute(self, x: StepInput, u: np.ndarray) -> None:
+        """One compiled call (gpnft/kernels/pid.py), or where numba is absent :meth:`compute_numpy`."""
+        k = self._compiled
+        if k is None:
+            self.compute_numpy(x, u)
+            return
+        k[0](x.data, k[1], self.integral, u, self.dt)
+
+    def compute_numpy(self, x: StepInput, u: np.ndarray) -> None:
         e, ed, tmp, raw = self._e, self._ed, self._tmp, self._raw
         np.subtract(x.q, x.qr, out=e)
         np.subtract(x.qd, x.qrd, out=ed)
@@ -58,3 +68,17 @@ class PID(Controller):
 
     def params(self) -> dict:
         return {"law": "PID", **asdict(self.cfg)}
+
+
+def _compiled(kp, ki, kd, u_low, u_high, dt) -> tuple | None:
+    """(kernel, G), compiled and run once on scratch arrays, or None when kernels are off or the
+    limits include a signed zero (where np.clip and maximum-then-minimum differ: the NumPy path runs)."""
+    from .nfttsm import clip_by_max_min
+
+    k = pid_kernel.pid.get()
+    if k is None or not clip_by_max_min(u_low, u_high):
+        return None
+    n = len(kp)
+    G = pid_kernel.gains(np.broadcast_to(kp, (n,)), np.broadcast_to(ki, (n,)), np.broadcast_to(kd, (n,)), u_low, u_high)
+    k(StepInput(n).data, G, np.zeros(n), np.zeros(n), dt)
+    return k, G

@@ -85,8 +85,15 @@ def log_marginal_likelihood(
 
 
 def fast_regressor_class():
-    """GaussianProcessRegressor whose optimiser evaluates :func:`log_marginal_likelihood` (imported on use)."""
+    """GaussianProcessRegressor whose optimiser evaluates :func:`log_marginal_likelihood` (imported on use);
+    scikit-learn's own class with ``GPNFT_FAST_LIKELIHOOD=0`` in the environment (to reproduce its
+    evaluation bit for bit, as tests/test_loop_identical.py does)."""
+    import os
+
     from sklearn.gaussian_process import GaussianProcessRegressor
+
+    if os.environ.get("GPNFT_FAST_LIKELIHOOD", "1").strip().lower() in ("0", "off", "false", "no"):
+        return GaussianProcessRegressor
 
     class FastLikelihoodGPR(GaussianProcessRegressor):
         """scikit-learn's regressor; the optimiser's likelihood and gradient evaluations computed as above."""
