@@ -18,6 +18,7 @@ import sys
 import numpy as np
 import pytest
 
+import gpnft.controllers.eso_ntsm as eso_ntsm_module
 import gpnft.controllers.nfttsm as nfttsm_module
 from gpnft.controllers.base import StepInput
 from gpnft.controllers.estimators import NoEstimate
@@ -49,9 +50,23 @@ def libm_power(base, exponent, out):
     return out
 
 
+_libm.tanh.restype = ctypes.c_double
+_libm.tanh.argtypes = (ctypes.c_double,)
+_c_tanh = np.frompyfunc(_libm.tanh, 1, 1)
+
+
+def libm_tanh(x, out):
+    """np.tanh(x, out) with the C library's tanh."""
+    out[...] = _c_tanh(x).astype(float)
+    return out
+
+
 @pytest.fixture
 def numpy_with_libm_pow(monkeypatch):
+    """The NumPy paths of laws (25) and (41) with the C library's pow and tanh, as the kernels use."""
     monkeypatch.setattr(nfttsm_module, "_pow", libm_power)
+    monkeypatch.setattr(eso_ntsm_module, "_pow", libm_power)
+    monkeypatch.setattr(eso_ntsm_module, "_tanh", libm_tanh)
 
 
 def _law_pair(cfg, n, compensated, lo, hi):
@@ -146,6 +161,11 @@ RUNS = [
     ("arm", "pid"),
     ("arm7", "pid"),
     ("rendezvous", "pid"),
+    ("arm", "eso-ntsm"),
+    ("arm7", "eso-ntsm"),
+    ("arm_encoder", "eso-ntsm"),
+    ("rendezvous", "eso-ntsm"),
+    ("arm", "eso-nfttsm"),
 ]  # fmt: skip  (panda_servo, ur5e_servo: published-style MJCF, servos converted, gripper held)
 
 
@@ -200,6 +220,55 @@ def test_compiled_pid_equals_numpy_pid_bit_for_bit(n, limits):
         np.testing.assert_array_equal(a.integral, b.integral)
         saturated |= bool(np.any((ub == lo) | (ub == hi)))
     assert saturated or not np.isfinite(hi[0])  # the clipped branch was exercised
+
+
+@pytest.mark.parametrize("gamma,xi", [(0.6, 0.0), (0.5, 2.0), (1.5, 0.3)])  # 0.5: NumPy's sqrt fast path
+@pytest.mark.parametrize("n", [1, 3])
+def test_compiled_law41_and_observer_equal_numpy_bit_for_bit_with_the_same_libm(numpy_with_libm_pow, gamma, xi, n):
+    """Random states, saturating and not, 300 steps of ESO-NTSM: u, s, the estimate and the observer equal."""
+    from gpnft.config import ESONTSMConfig
+    from gpnft.controllers.eso_ntsm import ESONTSM
+
+    rng = np.random.default_rng(n)
+    cfg = ESONTSMConfig(sigma=2.0, gamma=gamma, K1=list(rng.uniform(1, 9, n)), K2=list(rng.uniform(0, 3, n)), rho=0.05,
+                        observer_bandwidth=40.0, xi=xi)  # fmt: skip
+    x = StepInput(n)
+    states = []
+    for _ in range(300):  # a slowly wandering state the observer follows
+        x.data[:] = 0.95 * x.data + rng.normal(scale=0.002, size=x.data.shape)
+        x.H0[:] = np.eye(n) * 2.0 + 0.1  # well conditioned (a saturated step solves H0 b = u)
+        states.append(x.data.copy())
+
+    def controllers(lo, hi):
+        pair = []
+        for compiled in (True, False):
+            ctrl = ESONTSM(cfg)
+            with jit.disabled() if not compiled else _nothing():
+                ctrl.reset(n, 1e-3, lo, hi)
+            assert (ctrl._compiled is not None) == compiled
+            pair.append(ctrl)
+        return pair
+
+    free, u = controllers(np.full(n, -np.inf), np.full(n, np.inf))[1], np.zeros(n)
+    peaks = []
+    for data in states:
+        x.data[:] = data
+        free.compute(x, u)
+        peaks.append(np.abs(u).max())
+    limit = float(np.median(peaks))  # saturating on about half of the steps
+    lo, hi = np.full(n, -limit), np.full(n, limit)
+    a, b = controllers(lo, hi)
+    ua, ub, saturated = np.zeros(n), np.zeros(n), 0
+    for data in states:
+        x.data[:] = data
+        a.compute(x, ua)
+        b.compute(x, ub)
+        for f in ("s", "mu"):
+            np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
+        np.testing.assert_array_equal(ua, ub)
+        np.testing.assert_array_equal(a.estimator.eso.Z, b.estimator.eso.Z)
+        saturated += bool(np.any((ub <= lo) | (ub >= hi)))
+    assert 0 < saturated < 300  # both observer branches ran
 
 
 def test_gpnft_jit_0_switches_the_kernels_off():

@@ -17,9 +17,8 @@ class ESO:
     def __init__(self, n: int, bandwidth: float, dt: float):
         self.w = bandwidth
         self.dt = dt
-        self.z1 = np.zeros(n)
-        self.z2 = np.zeros(n)
-        self.z3 = np.zeros(n)
+        self.Z = np.zeros((3, n))  # [z1; z2; z3] (the compiled update's array: gpnft/kernels/law41.py)
+        self.z1, self.z2, self.z3 = self.Z
         self._e = np.zeros(n)
         self._tmp = np.zeros(n)
         self.started = False

@@ -17,6 +17,7 @@ from dataclasses import asdict
 import numpy as np
 
 from ..config import ESONTSMConfig
+from ..kernels import law25, law41
 from .base import Controller, StepInput
 from .estimators import ESOEstimate, Estimator
 
@@ -40,8 +41,23 @@ class ESONTSM(Controller):
         self._b = {k: np.zeros(n) for k in "d1 d2 a2 sg v tmp a".split()}
         self.mu[:] = 0.0
         self.var[:] = 0.0
+        self._compiled = _compiled_law(self.cfg, n, self.u_low, self.u_high, dt)
 
     def compute(self, x: StepInput, u: np.ndarray) -> None:
+        """Law (41) in two compiled calls around u = H0 v (gpnft/kernels/law41.py), or where numba is
+        absent :meth:`compute_numpy`."""
+        k = self._compiled
+        if k is None:
+            self.compute_numpy(x, u)
+            return
+        command, finish, C, v, a = k
+        self.estimator.predict_step(x, self.mu, self.var)
+        command(x.data, C, self.mu, self.s, v)
+        _dot(x.H0, v, u)
+        finish(C, u, v, a)
+        self.estimator.after_step(x, u, a)
+
+    def compute_numpy(self, x: StepInput, u: np.ndarray) -> None:
         c, b = self.cfg, self._b
         d1, d2, a2, sg, v, tmp, a = (b[k] for k in ("d1", "d2", "a2", "sg", "v", "tmp", "a"))
         self.estimator.predict_step(x, self.mu, self.var)
@@ -50,13 +66,13 @@ class ESONTSM(Controller):
         np.abs(d2, out=a2)
         np.sign(d2, out=sg)
         s = self.s
-        np.power(a2, c.gamma, out=s)
+        _pow(a2, c.gamma, out=s)
         s *= sg
         s *= 1.0 / c.sigma
         s += d1
         # switching part: (σ/γ) max(|δ2|, eps)^(1-γ) (K1 s + K2 tanh(s/ρ) + ξ sign(s))
         np.multiply(s, 1.0 / c.rho, out=tmp)
-        np.tanh(tmp, out=tmp)
+        _tanh(tmp, out=tmp)
         tmp *= self.K2
         np.multiply(self.K1, s, out=v)
         v += tmp
@@ -65,16 +81,16 @@ class ESONTSM(Controller):
             tmp *= c.xi
             v += tmp
         np.maximum(a2, c.eps, out=tmp)
-        np.power(tmp, 1.0 - c.gamma, out=tmp)
+        _pow(tmp, 1.0 - c.gamma, out=tmp)
         v *= tmp
         # + (σ/γ) sig^(2-γ)(δ2)
-        np.power(a2, 2.0 - c.gamma, out=tmp)
+        _pow(a2, 2.0 - c.gamma, out=tmp)
         tmp *= sg
         v += tmp
         v *= c.sigma / c.gamma
         v += self.mu
         v -= x.qrdd
-        np.dot(x.H0, v, out=u)
+        _dot(x.H0, v, u)
         np.negative(u, out=u)
         np.clip(u, self.u_low, self.u_high, out=u)
         np.negative(v, out=a)  # u = H0 a before the clip
@@ -83,3 +99,21 @@ class ESONTSM(Controller):
     def params(self) -> dict:
         law = "ESO-NTSM (41)" if self.estimator.name == "eso" else "NTSM (41)"
         return {"law": law, "estimator": self.estimator.name, **asdict(self.cfg)}
+
+
+_pow, _tanh, _dot = np.power, np.tanh, np.dot  # module names, so a test can give both paths the same libm
+
+
+def _compiled_law(c: ESONTSMConfig, n: int, u_low: np.ndarray, u_high: np.ndarray, dt: float) -> tuple | None:
+    """(command, finish, C, v, a) of gpnft/kernels/law41.py, compiled and called once on scratch arrays,
+    or None when kernels are off or a limit is a signed zero (np.clip differs there: the NumPy path runs)."""
+    from .nfttsm import clip_by_max_min
+
+    command, finish = law41.command.get(), law41.finish.get()
+    if command is None or not clip_by_max_min(u_low, u_high):
+        return None
+    C = law41.constants(c, n, u_low, u_high, dt, law25.numpy_fast_powers())
+    v, a, scratch, one = np.zeros(n), np.zeros(n), StepInput(n), np.zeros(n)
+    command(scratch.data, C, one, one.copy(), v)
+    finish(C, one, v, a)
+    return command, finish, C, v, a

@@ -139,6 +139,7 @@ class ESOEstimate(NoEstimate):
         self._mu_gp = np.zeros(n)
         if self.gp is not None:
             self.gp.prepare(n, dt, u_low, u_high)
+        self._compiled = _compiled_observer(self.bandwidth, dt, n, self.u_low, self.u_high) if self.gp is None else None
 
     def predict_step(self, x, mean_out, var_out) -> None:
         if not self.eso.started:
@@ -153,6 +154,13 @@ class ESOEstimate(NoEstimate):
     def after_step(self, x, u, a) -> None:
         # the observer's input b = H0^-1 u_applied: a itself unless an actuator saturated
         b = self._b
+        k = self._compiled
+        if k is not None:  # compiled (gpnft/kernels/law41.py); only a saturated step solves here
+            update, update_b, C = k
+            if not update(x.data, C, self.eso.Z, u, a):
+                b[:] = np.linalg.solve(x.H0, u)
+                update_b(x.data, C, self.eso.Z, b)
+            return
         np.less_equal(u, self.u_low, out=self._sat)
         np.greater_equal(u, self.u_high, out=self._sat2)
         self._sat |= self._sat2
@@ -170,3 +178,18 @@ class ESOEstimate(NoEstimate):
 
     def series(self, steps: int) -> dict:
         return self.gp.series(steps) if self.gp is not None else {}
+
+
+def _compiled_observer(bandwidth: float, dt: float, n: int, u_low: np.ndarray, u_high: np.ndarray) -> tuple | None:
+    """(eso_update, eso_update_b, C) of gpnft/kernels/law41.py, compiled and run once on scratch arrays,
+    or None when kernels are off."""
+    from ..kernels import law41
+
+    update, update_b = law41.eso_update.get(), law41.eso_update_b.get()
+    if update is None:
+        return None
+    C = law41.observer_constants(bandwidth, dt, n, u_low, u_high)
+    scratch, Z, one = StepInput(n), np.zeros((3, n)), np.zeros(n)
+    update(scratch.data, C, Z, one, one)
+    update_b(scratch.data, C, Z, one)
+    return update, update_b, C
