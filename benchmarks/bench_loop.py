@@ -78,7 +78,9 @@ def _rows(args) -> dict:
         return dataclasses.replace(s, gp=dataclasses.replace(s.gp, **changes))
 
     rows = {"bare mj_step": bare}
-    for name in ("pid", "nfttsm"):
+    for name in ("pid", "nfttsm", "eso-ntsm"):
+        if name == "eso-ntsm" and getattr(sc.controllers, "eso_ntsm", None) is None:
+            continue
         rows[f"{name} loop"] = lambda name=name: loop(sc, make_controller(name, sc))
     rows["nfttsm loop again (the noise between two equal rows)"] = lambda: loop(sc, make_controller("nfttsm", sc))
     if timed_loop:
