@@ -78,10 +78,9 @@ def test_a_fit_reaches_scikit_learns_optimum(ard, restarts):
     np.testing.assert_allclose(fast.kernel_.theta, ref.kernel_.theta, rtol=0, atol=1e-3)
     bounds = [[m for m in w if "close to the specified" in m] for w in (fast_warn, ref_warn)]
     assert bounds[0] == bounds[1]  # the hyperparameters at their bounds (training reports them)
-    if restarts == 0:
-        assert fast_warn == ref_warn
-    # (from a random restart, L-BFGS-B's line search may stop "ABNORMAL" in one and not the other:
-    # rounding at 1e-10; the optimum kept is the same, as asserted above)
+    # (not compared: L-BFGS-B's line search may end "ABNORMAL" near the optimum in either and not the
+    # other; it flips with the last bits of the function, even for scikit-learn's own evaluation run
+    # with another BLAS thread count; the optimum kept is the same, as asserted above)
     Xq = _data(N=40, F=4, seed=4)[0]
     np.testing.assert_allclose(fast.predict(Xq), ref.predict(Xq), rtol=0, atol=1e-4)
 

@@ -93,6 +93,13 @@ def _minimum(a, b):
     return a if (a <= b or a != a) else b
 
 
+@device
+def tracking_errors(data, n, i):
+    """(δ1, δ2) = (q_i - q_d,i, q'_i - q_d',i) from the StepInput block ``data`` of n axes."""
+    ref = 3 * n + n * n
+    return data[i] - data[ref + i], data[n + i] - data[ref + n + i]
+
+
 @kernel
 def surface(data, C, W, s):
     """s (n,) and W (3, n) = [v without μ, sig^ρ4(...) part of the switching term, Δ2^-1] from ``data``."""
@@ -100,8 +107,7 @@ def surface(data, C, W, s):
     ref = 3 * n + n * n
     for i in range(n):
         fast = C[FAST_POW, i]
-        d1 = data[i] - data[ref + i]
-        d2 = data[n + i] - data[ref + n + i]
+        d1, d2 = tracking_errors(data, n, i)
         a1 = abs(d1)
         a2 = abs(d2)
         sg1 = _sign(d1)

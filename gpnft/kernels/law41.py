@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from .jit import device, kernel
-from .law25 import _maximum, _minimum, _pw, _sign
+from .law25 import _maximum, _minimum, _pw, _sign, tracking_errors
 
 # rows of the constants array C (each (n,)): gains, exponents, limits and the observer's coefficients
 (K1, K2, GAMMA, ONE_M_GAMMA, TWO_M_GAMMA, INV_SIGMA, INV_RHO, XI, EPS, SIGMA_GAMMA, ULOW, UHIGH, FAST_POW,
@@ -55,8 +55,7 @@ def command(data, C, mu, s, v):
     ref = 3 * n + n * n
     for i in range(n):
         fast = C[FAST_POW, i]
-        d1 = data[i] - data[ref + i]
-        d2 = data[n + i] - data[ref + n + i]
+        d1, d2 = tracking_errors(data, n, i)
         a2 = abs(d2)
         sg = _sign(d2)
         si = ((_pw(a2, C[GAMMA, i], fast) * sg) * C[INV_SIGMA, i]) + d1

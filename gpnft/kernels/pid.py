@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .jit import kernel
-from .law25 import _maximum, _minimum
+from .law25 import _maximum, _minimum, tracking_errors
 
 # rows of the gains array G (5, n)
 KP, KI, KD, ULOW, UHIGH = range(5)
@@ -26,10 +26,8 @@ def gains(kp: np.ndarray, ki: np.ndarray, kd: np.ndarray, u_low: np.ndarray, u_h
 def pid(data, G, integral, u, dt):
     """u (n,) from the StepInput block ``data``; the integral (n,) advances in place."""
     n = u.shape[0]
-    ref = 3 * n + n * n
     for i in range(n):
-        e = data[i] - data[ref + i]
-        ed = data[n + i] - data[ref + n + i]
+        e, ed = tracking_errors(data, n, i)
         raw = G[KP, i] * e + G[KD, i] * ed
         raw = raw + G[KI, i] * integral[i]
         ui = _minimum(_maximum(-raw, G[ULOW, i]), G[UHIGH, i])
