@@ -68,8 +68,8 @@ def log_marginal_likelihood(
     Kinv, info = dpotri(L, lower=1)
     if info != 0:
         return -np.inf, np.zeros_like(theta)
-    Kinv = np.tril(Kinv)
-    Kinv += np.tril(Kinv, -1).T
+    Kinv = Kinv + Kinv.T  # its upper triangle is L's zeros (scipy's cholesky cleans it): the full inverse
+    Kinv[np.diag_indices(N)] *= 0.5  # (2x) / 2 = x exactly: equal, bit for bit, to tril + strict tril transposed
     inner = np.outer(alpha, alpha)
     inner -= Kinv
     B = inner * K

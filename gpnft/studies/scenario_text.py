@@ -8,7 +8,9 @@ and nothing else, so their results do not depend on where they ran.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import functools
 import hashlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,6 +19,11 @@ import yaml
 
 from ..config import Scenario, read_raw, set_override
 from ..plants.scenario import scenario_from_dict
+
+
+@functools.lru_cache(maxsize=8)
+def _parsed(text: str) -> dict:
+    return yaml.safe_load(text)
 
 
 @dataclass(frozen=True)
@@ -41,7 +48,7 @@ class ConfigText:
 
     def load(self, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
         """The validated scenario with ``overrides`` applied (as ``load_scenario`` does for a file)."""
-        doc = yaml.safe_load(self.text)
+        doc = copy.deepcopy(_parsed(self.text))  # parsed once per process (a Monte Carlo sample loads twice)
         data = doc["data"]
         for ov in overrides:
             set_override(data, ov, doc["source"])
