@@ -7,9 +7,14 @@ import numpy as np
 
 
 def rbf(A: np.ndarray, B: np.ndarray, c: float) -> np.ndarray:
+    """c exp(-|a - b|^2 / 2) for every row pair (len(A), len(B)), in place in one new array."""
     from scipy.spatial.distance import cdist
 
-    return c * np.exp(-0.5 * cdist(A, B, "sqeuclidean"))
+    K = cdist(A, B, "sqeuclidean")
+    K *= -0.5
+    np.exp(K, out=K)
+    K *= c
+    return K
 
 
 def sklearn_kernel(F: int, ard: bool, noise_floor: float, start: tuple | None = None):

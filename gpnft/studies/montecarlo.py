@@ -21,7 +21,6 @@ import io
 import json
 import os
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -61,12 +60,12 @@ def pilot_model(config_text: str, overrides: list[str], controllers: list[str]):
     return train_intermediate(sc, ds, 0, _silent)
 
 
-def _run(sc: Scenario, name: str, model_path: Path | None) -> dict:
+def _run(sc: Scenario, name: str, model) -> dict:
     from ..sim.runner import make_controller, run_controller
 
     t0 = time.perf_counter()
     try:
-        res = run_controller(sc, make_controller(name, sc, model_path))
+        res = run_controller(sc, make_controller(name, sc, model))
     except Exception as exc:  # any failure of one run is that run's result
         reason = describe_exception(exc)
         return {"controller": name, "status": "failed", "reason": reason, "axes": {}, "run_s": time.perf_counter() - t0}
@@ -89,7 +88,6 @@ def run_sample(
     Returns ``{"seed", "draws": [field=value...], "error": "stage: reason" | None,
     "collect_s", "train_s", "sample_s", "runs": [{"controller", "status", "reason", "axes", "run_s"}]}``.
     """
-    from ..gp.exact import save_gp
     from ..sim.collect import collect
 
     t0 = time.perf_counter()
@@ -101,19 +99,18 @@ def run_sample(
         out["draws"] = draw_overrides(base, flatten(base.montecarlo.draw), seed)
         stage = "config"
         sc = ct.load([*overrides, *out["draws"]])
-        with tempfile.TemporaryDirectory(prefix="gpnft-mc-") as tmp:
-            model_path = None
-            if any(needs_model(c, sc) for c in controllers):
-                stage = "collect"
-                t1 = time.perf_counter()
-                ds = collect(sc, sc.collect.samples, sc.collect.strategy, sc.collect.seed, log=_silent, warm_start=warm_start)
-                out["collect_s"] = time.perf_counter() - t1
-                stage = "train"
-                t1 = time.perf_counter()
-                model_path = save_gp(_train_as_cli(ds), Path(tmp) / "model.npz")
-                out["train_s"] = time.perf_counter() - t1
-            stage = "run"
-            out["runs"] = [_run(sc, name, model_path) for name in controllers]
+        model = None
+        if any(needs_model(c, sc) for c in controllers):
+            stage = "collect"
+            t1 = time.perf_counter()
+            ds = collect(sc, sc.collect.samples, sc.collect.strategy, sc.collect.seed, log=_silent, warm_start=warm_start)
+            out["collect_s"] = time.perf_counter() - t1
+            stage = "train"
+            t1 = time.perf_counter()
+            model = _train_as_cli(ds)  # in memory: what gpnft run -m would load from its file, bit for bit
+            out["train_s"] = time.perf_counter() - t1
+        stage = "run"
+        out["runs"] = [_run(sc, name, model) for name in controllers]
     except Exception as exc:  # a bad draw, a failed collection or training: the sample's result
         out["error"] = f"{stage}: {describe_exception(exc)}"
     out["sample_s"] = time.perf_counter() - t0
