@@ -53,14 +53,16 @@ def log_marginal_likelihood(
     ls = np.exp(theta[1:-1])
     ard = len(ls) == F
     inv_l2 = 1.0 / ls**2 if ard else np.full(F, 1.0 / ls[0] ** 2)
-    D = inv_l2 @ pairs.flat  # Σ_f (x_if - x_jf)^2 / l_f^2, (N^2,)
-    R = np.exp(-0.5 * D).reshape(N, N)
-    K = c * R
+    K = inv_l2 @ pairs.flat  # Σ_f (x_if - x_jf)^2 / l_f^2, (N^2,); then in place: K = c exp(-D / 2)
+    K *= -0.5
+    np.exp(K, out=K)
+    K = K.reshape(N, N)
+    K *= c
     Ky = K.copy()
     Ky[np.diag_indices(N)] += w
     Ky[np.diag_indices(N)] += jitter
     try:
-        L = cholesky(Ky, lower=True, check_finite=False)
+        L = cholesky(Ky, lower=True, check_finite=False, overwrite_a=True)
     except np.linalg.LinAlgError:
         return -np.inf, np.zeros_like(theta)
     alpha = cho_solve((L, True), y, check_finite=False)
