@@ -106,3 +106,30 @@ def test_the_cli_runs_blas_on_one_thread():
     after = json.loads(out.stdout)["after"]
     assert len(after) >= 1
     assert all(threads == 1 for _, threads in after), after
+
+
+def test_gpnft_train_gives_the_pool_back_for_its_factorisation():
+    """Inside blas_pool (gpnft train's final solve) BLAS has its threads again; after it, one."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = (
+        "import json\n"
+        "import numpy, scipy.linalg\n"
+        "from threadpoolctl import threadpool_info\n"
+        "from gpnft.sim.blas import blas_pool, one_blas_thread\n"
+        "def threads(): return sorted({d['num_threads'] for d in threadpool_info() if d['user_api'] == 'blas'})\n"
+        "with blas_pool(): untouched = threads()\n"
+        "one_blas_thread(); one_blas_thread()\n"
+        "limited = threads()\n"
+        "with blas_pool(): inside = threads()\n"
+        "print(json.dumps([untouched, limited, inside, threads()]))\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": str(root), "OPENBLAS_NUM_THREADS": "2"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    untouched, limited, inside, after = json.loads(out.stdout)
+    assert untouched == inside == [2] and limited == after == [1]

@@ -8,6 +8,7 @@ import typer
 
 from ..controllers.registry import help_text as _controllers_help
 from ..errors import GpnftError
+from ..sim.blas import blas_pool
 from .core import (
     _CONNECT_HELP,
     _MODEL_HELP,
@@ -164,7 +165,8 @@ def train(
             f"training {len(ds.meta['axes'])} GPs on {n_pts} points, {ds.X.shape[1]} inputs "
             f"({'anisotropic' if opts['ard'] else 'isotropic'}), holdout {opts['holdout']:.0%}"
         )
-        model = api.train(ds, ard, restarts, max_points, holdout, seed, typer.echo, fit_points)
+        with blas_pool():  # the final model's factorisation on every core (no loop follows in this command)
+            model = api.train(ds, ard, restarts, max_points, holdout, seed, typer.echo, fit_points)
         api.save_model(model, out)
         typer.echo(f"wrote {out} in {time.perf_counter() - t0:.1f} s")
     except GpnftError as exc:
