@@ -75,7 +75,7 @@ class GPModel:
         for j, o in enumerate(self.outputs):
             K = rbf(Xn / o.length_scale, Xn / o.length_scale, o.constant)
             K[np.diag_indices_from(K)] += o.noise + SKLEARN_JITTER
-            o.L = cholesky(K, lower=True, overwrite_a=True)  # (K is not needed after)
+            o.L = cholesky(K.T, lower=True, overwrite_a=True)  # K is symmetric to the bit: in place, in Fortran order
             o.alpha = cho_solve((o.L, True), Yn[:, j])
 
     def predict(self, Xq: np.ndarray, return_var: bool = True) -> tuple[np.ndarray, np.ndarray]:

@@ -28,7 +28,9 @@ PAIRS_MAX = 20_000_000  # F N^2 above this (160 MB of squared differences): scik
 
 
 class SquaredDifferences:
-    """Dsq (F, N^2): (x_if - x_jf)^2 of every input pair, for one training set X (N, F)."""
+    """Dsq (F, N^2): (x_if - x_jf)^2 of every input pair, for one training set X (N, F), and the
+    (N, N) work arrays of an evaluation (allocated once per fit: a fresh N x N array per operation
+    cost more in page faults than the operation itself, 40 % of an evaluation at N = 300)."""
 
     def __init__(self, X: np.ndarray):
         N, F = X.shape
@@ -38,6 +40,10 @@ class SquaredDifferences:
         for f in range(F):
             d = X[:, f, None] - X[None, :, f]
             np.multiply(d, d, out=self.flat[f].reshape(N, N))
+        self.K = np.empty((N, N))  # c R
+        self.Ky = np.empty((N, N))  # K_y, then (its transpose, in Fortran order) L, then K_y^-1's lower triangle
+        self.Kinv = np.empty((N, N))
+        self.inner = np.empty((N, N))  # α α^T - K_y^-1, then B
 
     @staticmethod
     def fits(X: np.ndarray) -> bool:
@@ -53,28 +59,32 @@ def log_marginal_likelihood(
     ls = np.exp(theta[1:-1])
     ard = len(ls) == F
     inv_l2 = 1.0 / ls**2 if ard else np.full(F, 1.0 / ls[0] ** 2)
-    K = inv_l2 @ pairs.flat  # Σ_f (x_if - x_jf)^2 / l_f^2, (N^2,); then in place: K = c exp(-D / 2)
+    K = pairs.K
+    np.matmul(inv_l2, pairs.flat, out=K.reshape(N * N))  # Σ_f (x_if - x_jf)^2 / l_f^2; then K = c exp(-D / 2)
     K *= -0.5
     np.exp(K, out=K)
-    K = K.reshape(N, N)
     K *= c
-    Ky = K.copy()
+    Ky = pairs.Ky
+    np.copyto(Ky, K)
     Ky[np.diag_indices(N)] += w
     Ky[np.diag_indices(N)] += jitter
-    try:
-        L = cholesky(Ky, lower=True, check_finite=False, overwrite_a=True)
+    try:  # K_y is symmetric to the bit, so its transpose is it in Fortran order: factorised in place
+        L = cholesky(Ky.T, lower=True, check_finite=False, overwrite_a=True)
     except np.linalg.LinAlgError:
         return -np.inf, np.zeros_like(theta)
     alpha = cho_solve((L, True), y, check_finite=False)
     lml = -0.5 * float(y @ alpha) - float(np.log(np.diag(L)).sum()) - N / 2 * np.log(2 * np.pi)
-    Kinv, info = dpotri(L, lower=1)
+    lower, info = dpotri(L, lower=1, overwrite_c=1)
     if info != 0:
         return -np.inf, np.zeros_like(theta)
-    Kinv = Kinv + Kinv.T  # its upper triangle is L's zeros (scipy's cholesky cleans it): the full inverse
+    Kinv = pairs.Kinv  # its upper triangle is L's zeros (scipy's cholesky cleans it): the full inverse
+    np.add(lower, lower.T, out=Kinv)
     Kinv[np.diag_indices(N)] *= 0.5  # (2x) / 2 = x exactly: equal, bit for bit, to tril + strict tril transposed
-    inner = np.outer(alpha, alpha)
+    inner = pairs.inner
+    np.multiply.outer(alpha, alpha, out=inner)
     inner -= Kinv
-    B = inner * K
+    trace = float(np.trace(inner))
+    B = np.multiply(inner, K, out=inner)
     grad = np.empty(len(theta))
     grad[0] = 0.5 * B.sum()
     per_input = 0.5 * (pairs.flat @ B.ravel())  # Σ_ij B_ij (x_if - x_jf)^2 / 2, (F,)
@@ -82,7 +92,7 @@ def log_marginal_likelihood(
         grad[1:-1] = per_input * inv_l2
     else:
         grad[1] = float(per_input @ inv_l2)
-    grad[-1] = 0.5 * w * float(np.trace(inner))
+    grad[-1] = 0.5 * w * trace
     return lml, grad
 
 
