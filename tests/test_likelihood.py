@@ -98,3 +98,17 @@ def test_other_calls_are_scikit_learns():
     lml, grad = fast2.log_marginal_likelihood(theta, eval_gradient=True)
     ref_lml, ref_grad = ref2.log_marginal_likelihood(theta, eval_gradient=True)
     assert lml == ref_lml and np.array_equal(grad, ref_grad)
+
+
+def test_a_training_set_too_large_for_the_pair_matrices_is_scikit_learns_own(monkeypatch):
+    """Above PAIRS_MAX (F N^2 squared differences) the regressor evaluates scikit-learn's code: bit for bit its fit."""
+    import gpnft.gp.likelihood as likelihood
+
+    X, y = _data(N=60, F=3, seed=6)
+    monkeypatch.setattr(likelihood, "PAIRS_MAX", X.shape[1] * len(X) ** 2 - 1)
+    assert not likelihood.SquaredDifferences.fits(X)
+    fast = fast_regressor_class()(kernel=sklearn_kernel(3, True, 1e-6), random_state=0).fit(X, y)
+    ref = GaussianProcessRegressor(kernel=sklearn_kernel(3, True, 1e-6), random_state=0).fit(X, y)
+    assert not hasattr(fast, "_pairs")
+    assert np.array_equal(fast.kernel_.theta, ref.kernel_.theta)
+    assert fast.log_marginal_likelihood_value_ == ref.log_marginal_likelihood_value_
