@@ -86,12 +86,6 @@ def test_a_slow_controller_is_measured_and_flagged_against_the_configured_budget
 def test_the_cli_runs_blas_on_one_thread():
     """Every command limits each loaded BLAS (NumPy's and SciPy's, the one numba's kernels call) to one
     thread before it starts, so no woken thread pool spins beside the control loop."""
-    import json
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-
     code = (
         "import json, sys\n"
         "from threadpoolctl import threadpool_info\n"
@@ -100,22 +94,13 @@ def test_the_cli_runs_blas_on_one_thread():
         "after = [(d['filepath'], d['num_threads']) for d in threadpool_info() if d['user_api'] == 'blas']\n"
         "print(json.dumps({'after': after}))\n"
     )
-    root = Path(__file__).resolve().parents[1]
-    env = {**os.environ, "PYTHONPATH": str(root), "OPENBLAS_NUM_THREADS": "2"}
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    after = json.loads(out.stdout)["after"]
+    after = _json_of_a_fresh_process(code)["after"]
     assert len(after) >= 1
     assert all(threads == 1 for _, threads in after), after
 
 
 def test_gpnft_train_gives_the_pool_back_for_its_factorisation():
     """Inside blas_pool (gpnft train's final solve) BLAS has its threads again; after it, one."""
-    import json
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-
     code = (
         "import json\n"
         "import numpy, scipy.linalg\n"
@@ -128,8 +113,18 @@ def test_gpnft_train_gives_the_pool_back_for_its_factorisation():
         "with blas_pool(): inside = threads()\n"
         "print(json.dumps([untouched, limited, inside, threads()]))\n"
     )
-    root = Path(__file__).resolve().parents[1]
-    env = {**os.environ, "PYTHONPATH": str(root), "OPENBLAS_NUM_THREADS": "2"}
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    untouched, limited, inside, after = json.loads(out.stdout)
+    untouched, limited, inside, after = _json_of_a_fresh_process(code)
     assert untouched == inside == [2] and limited == after == [1]
+
+
+def _json_of_a_fresh_process(code: str):
+    """What ``code`` prints as JSON in a new interpreter with this checkout and a 2-thread OpenBLAS."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1]), "OPENBLAS_NUM_THREADS": "2"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout)

@@ -85,3 +85,9 @@ class Controller(ABC):
     def params(self) -> dict:
         """The controller's parameters, for metrics and recordings."""
         return {}
+
+
+def clip_by_max_min(u_low: np.ndarray, u_high: np.ndarray) -> bool:
+    """Whether maximum then minimum equals np.clip for these limits: always except at a bound of ±0
+    (signed zeros), where a law keeps np.clip itself (the compiled laws clip by maximum, then minimum)."""
+    return bool(np.all(u_low != 0.0) and np.all(u_high != 0.0))

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..config import ESONTSMConfig
 from ..kernels import law25, law41
-from .base import Controller, StepInput
+from .base import Controller, StepInput, clip_by_max_min
 from .estimators import ESOEstimate, Estimator
 
 
@@ -107,8 +107,6 @@ _pow, _tanh, _dot = np.power, np.tanh, np.dot  # module names, so a test can giv
 def _compiled_law(c: ESONTSMConfig, n: int, u_low: np.ndarray, u_high: np.ndarray, dt: float) -> tuple | None:
     """(command, finish, C, v, a) of gpnft/kernels/law41.py, compiled and called once on scratch arrays,
     or None when kernels are off or a limit is a signed zero (np.clip differs there: the NumPy path runs)."""
-    from .nfttsm import clip_by_max_min
-
     command, finish = law41.command.get(), law41.finish.get()
     if command is None or not clip_by_max_min(u_low, u_high):
         return None

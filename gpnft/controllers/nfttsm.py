@@ -13,7 +13,7 @@ import numpy as np
 
 from ..config import NFTTSMConfig
 from ..kernels import law25
-from .base import Controller, StepInput
+from .base import Controller, StepInput, clip_by_max_min
 from .estimators import Estimator, as_estimator
 
 TINY = np.finfo(float).tiny
@@ -166,12 +166,6 @@ def power_rows(base: np.ndarray, exps: tuple[float, ...], out: np.ndarray) -> li
 
 def _rows(values, n: int) -> np.ndarray:
     return np.repeat(np.asarray(values, dtype=float)[:, None], n, axis=1)
-
-
-def clip_by_max_min(u_low: np.ndarray, u_high: np.ndarray) -> bool:
-    """Whether maximum then minimum equals np.clip for these limits: always except at a bound of ±0
-    (signed zeros), where the law keeps np.clip itself."""
-    return bool(np.all(u_low != 0.0) and np.all(u_high != 0.0))
 
 
 def _compiled_law(c: NFTTSMConfig, n: int, u_low: np.ndarray, u_high: np.ndarray) -> tuple | None:

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..config import PIDConfig
 from ..kernels import pid as pid_kernel
-from .base import Controller, StepInput
+from .base import Controller, StepInput, clip_by_max_min
 
 
 class PID(Controller):
@@ -73,8 +73,6 @@ class PID(Controller):
 def _compiled(kp, ki, kd, u_low, u_high, dt) -> tuple | None:
     """(kernel, G), compiled and run once on scratch arrays, or None when kernels are off or the
     limits include a signed zero (where np.clip and maximum-then-minimum differ: the NumPy path runs)."""
-    from .nfttsm import clip_by_max_min
-
     k = pid_kernel.pid.get()
     if k is None or not clip_by_max_min(u_low, u_high):
         return None

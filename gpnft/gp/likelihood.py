@@ -20,6 +20,8 @@ one matrix-vector product per evaluation (docs/gp-speed.md has the measured rati
 
 from __future__ import annotations
 
+from functools import cache
+
 import numpy as np
 from scipy.linalg import cho_solve, cholesky
 from scipy.linalg.lapack import dpotri
@@ -102,10 +104,17 @@ def fast_regressor_class():
     evaluation bit for bit, as tests/test_loop_identical.py does)."""
     import os
 
-    from sklearn.gaussian_process import GaussianProcessRegressor
-
     if os.environ.get("GPNFT_FAST_LIKELIHOOD", "1").strip().lower() in ("0", "off", "false", "no"):
+        from sklearn.gaussian_process import GaussianProcessRegressor
+
         return GaussianProcessRegressor
+    return _fast_likelihood_gpr()
+
+
+@cache
+def _fast_likelihood_gpr():
+    """The subclass, defined once per process (scikit-learn imported on first use)."""
+    from sklearn.gaussian_process import GaussianProcessRegressor
 
     class FastLikelihoodGPR(GaussianProcessRegressor):
         """scikit-learn's regressor; the optimiser's likelihood and gradient evaluations computed as above."""
