@@ -166,11 +166,18 @@ RUNS = [
     ("arm_encoder", "eso-ntsm"),
     ("rendezvous", "eso-ntsm"),
     ("arm", "eso-nfttsm"),
+    ("panda_servo", "pid"),
+    ("panda_servo", "eso-ntsm"),
+    ("ur5e_servo", "eso-ntsm"),
 ]  # fmt: skip  (panda_servo, ur5e_servo: published-style MJCF, servos converted, gripper held)
 
 
+# law (41) on the published-style arms, which configure no eso_ntsm section: arm7's gains (a 7-joint arm too)
+ESO_GAINS = ["controllers.eso_ntsm={sigma: 50.0, gamma: 1.28, K1: 3.0, K2: 3.0, rho: 0.1, observer_bandwidth: 60.0}"]
+
+
 def _run(config, controller, compiled, duration=0.5):
-    sc = load_scenario(config)
+    sc = load_scenario(config, ESO_GAINS if config.endswith("_servo") and "eso" in controller else ())
     with jit.disabled() if not compiled else _nothing():
         return simulate(sc, make_controller(controller, sc), duration=duration, record_scene=False)
 
