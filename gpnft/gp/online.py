@@ -236,7 +236,7 @@ class OnlineGP:
     def _compiled_step(self, rows: int) -> tuple | None:
         """What the compiled step needs (gpnft/kernels/online_gp.py), its kernels compiled and run once on
         copies of the state (so no step pays for compilation), or None when kernels are off."""
-        remember, inputs, step = online_gp.remember.get(), kern.inputs.get(), online_gp.step.get()
+        remember, predict = online_gp.remember.get(), online_gp.predict.get()
         if remember is None:
             return None
         n, F, D, S = self.n, self.F, self.D, self._S
@@ -254,19 +254,20 @@ class OnlineGP:
             PT, Pmean, prior_s, n_out = np.zeros((n, 1, 1)), np.zeros((n, 1)), np.zeros(n), 0
         gather, freq = kern.gather_plan(self._writer, n)
         Wc, bsq, const = kern.split_matrix(self._Wu, n_out, int(S[kern.M1]), rows)
-        out = np.zeros((rows + D, 2))  # [log-kernels; features] of [label's input, step k's input]
-        parts = (
-            gather, freq, np.zeros((2, F)), np.zeros((F, 2)), Wc, bsq, const, out, out[:rows], out[rows:], PT, Pmean,
-            prior_s, np.asfortranarray(self.W0), np.zeros((n, n + 1)),
+        # before the state: [log-kernels; features] of [label's input, step k's input] (out), work memory
+        before = (
+            gather, freq, self.x_mean, np.zeros((2, F)), np.zeros((F, 2)), Wc, bsq, const, np.zeros((rows + D, 2)),
+            np.zeros(2 * rows, dtype=np.int64), PT, Pmean, prior_s, np.asfortranarray(self.W0),
         )  # fmt: skip
-        x, c = StepInput(n), [a.copy(order="K") for a in parts]  # the same memory layouts: no recompilation
+        Hu = np.zeros((n, n + 1))
+        after = (self._V, np.zeros((2, D, 2)), np.zeros((2, 2, n)), S, Hu)
+        x, c = StepInput(n), [a.copy(order="K") for a in before]  # the same memory layouts: no recompilation
         x.H0[:] = np.eye(n)
-        S1, V1, Wh1, Dh1 = (a.copy(order="K") for a in (S, self._V, self._Wh, self._Dh))
-        remember(x.data, np.zeros(n), c[14], S1)
-        inputs(x.data, 0.0, c[0], c[1], self.x_mean, *c[2:8], S1)
-        step(c[8], c[9], PT, Pmean, prior_s, c[13], Wh1, self._P0f, Dh1, V1, S1, c[14], x.data, True, np.zeros(n), np.zeros(n),
-             self._series, 1 << 62)  # fmt: skip
-        return (remember, inputs, step, *parts)
+        state = [a.copy(order="K") for a in (self._Wh, self._P0f, self._Dh)]
+        V1, Y1, Z1, S1, Hu1 = (a.copy(order="K") for a in after)
+        remember(x.data, np.zeros(n), Hu1, S1)
+        predict(x.data, 0.0, *c, *state, V1, Y1, Z1, S1, Hu1, True, np.zeros(n), np.zeros(n), self._series, 1 << 62)
+        return remember, predict, before, after, Hu
 
     def _features(self, raw: np.ndarray, variance: bool) -> None:
         """phi, the offline mean mu_off (n,) and (if ``variance``) v_off (n,) at a raw input (F,)."""
@@ -306,15 +307,13 @@ class OnlineGP:
         self._step += 1
 
     def _predict_step_compiled(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
-        """The update with the pending label and the prediction at step k: two compiled calls and exp.
-        The series' update_us is then the time of the second call (update and prediction together)."""
-        _, inputs, step, gather, freq, feat, C, Wc, bsq, const, out, K, Phi, PT, Pmean, prior_s, W0, Hu = self._compiled
-        S, k, every = self._S, self._step, self.variance_every
-        inputs(x.data, x.t, gather, freq, self.x_mean, feat, C, Wc, bsq, const, out, S)
-        np.exp(K, out=K)
+        """The update with the pending label and the prediction at step k in one compiled call, whose time
+        is the series' update_us."""
+        _, predict, before, after, _ = self._compiled
+        k, every = self._step, self.variance_every
         t0 = _clock()
-        step(K, Phi, PT, Pmean, prior_s, W0, self._Wh, self._P0f, self._Dh, self._V, S, Hu, x.data, every == 1 or k % every == 0,
-             mean_out, var_out, self._series, k)  # fmt: skip
+        predict(x.data, x.t, *before, self._Wh, self._P0f, self._Dh, *after, every == 1 or k % every == 0, mean_out, var_out,
+                self._series, k)  # fmt: skip
         if k < self.capacity:
             self._series[k, 2] = (_clock() - t0) * 1e-3
         self._step = k + 1

@@ -61,13 +61,13 @@ def split_matrix(Wu: np.ndarray, n_out: int, m1: int, rows: int) -> tuple[np.nda
     return np.ascontiguousarray(Wu[:, :F]), bsq, np.ascontiguousarray(Wu[:, 2 * F])
 
 
-@kernel
-def inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S):
+@device
+def fill_inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S):
     """Step k's input into the last row of feat (r, F), r = 1 or 2; with r = 2 and a label pending, row 0
     becomes the label's input (step k-1's input, still in row 1, with its q'' slot set to q''_k). Column
     i of C (F, r) is x_i - x̄ (zero for a row without an input); out (R + D, r) = Wc C (one BLAS product)
     + bsq_j · c² on the inducing rows of output j + const (:func:`split_matrix`): rows :R the
-    log-kernels, rows R: the features, to which cos is applied here."""
+    log-kernels, rows R: the Fourier arguments (the caller applies exp and cos)."""
     n = int(S[NAXES])
     F = feat.shape[1]
     last = feat.shape[0] - 1
@@ -101,15 +101,22 @@ def inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S):
                 out[base + m, r] += sq + const[base + m]
             out[base + m1 - 1, r] += const[base + m1 - 1]
         for c in range(rows, out.shape[0]):
-            out[c, r] = math.cos(out[c, r] + const[c])
+            out[c, r] += const[c]
+
+
+@kernel
+def inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S):
+    """:func:`fill_inputs` for the sparse predictor (one input, no Fourier rows); the caller applies exp."""
+    fill_inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S)
 
 
 @device
 def offline(K, r, PT, Pmean, prior_s, V, m1, n, variance):
     """V[MU_OFF] (n,): the offline mean at input r (column r of K, (n (M+1), inputs), exp'd); with
     ``variance`` also V[V_OFF] (n,) = max(prior_s - |w|², 0), w = rows 1..M of P k. PT (n, M+1, M+1) is
-    P transposed (row 0 of P: the mean with y_mean; rows 1..M: y_std R), Pmean (n, M+1) its row 0
-    (contiguous, for the steps without variance). With no prior (R = 0) both are 0."""
+    P transposed (row 0 of P: the mean with y_mean; rows 1..M: y_std R, R upper triangular
+    (gpnft.gp.sparse.variance_factor), so column c of P is zero below row c + 1 and is not read), Pmean
+    (n, M+1) its row 0 (contiguous, for the steps without variance). With no prior (R = 0) both are 0."""
     if K.shape[0] == 0:
         for j in range(n):
             V[MU_OFF, j] = 0.0
@@ -122,7 +129,7 @@ def offline(K, r, PT, Pmean, prior_s, V, m1, n, variance):
                 V[ACC, m] = 0.0
             for c in range(m1):
                 kc = K[base + c, r]
-                for m in range(m1):
+                for m in range(min(c + 2, m1)):
                     V[ACC, m] += PT[j, c, m] * kc
             V[MU_OFF, j] = V[ACC, 0]
             w2 = 0.0

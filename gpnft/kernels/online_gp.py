@@ -1,15 +1,16 @@
-"""The online GP's step (gpnft/gp/online.py, docs/gp-speed.md) in two compiled calls around NumPy's exp.
+"""The online GP's step (gpnft/gp/online.py, docs/gp-speed.md) in one compiled call, and the label's record.
 
 Per control step k the online GP evaluates its inputs twice: at the label's input (step k-1's input
 with its q'' slot set to q''_k, whose label d_{k-1} = q''_k - H0_{k-1}^-1 u_{k-1} is known now) and at
-step k's input; :func:`gpnft.kernels.gp_inputs.inputs` does both (log-kernels of the offline prior and
-the Fourier features), the caller applies exp, and :func:`step` does the update with the pending label
-(Cholesky solve for H0^-1 u, forgetting, gain, rank-one updates of W and of the symmetric P, both
-triangles) and the prediction at step k. :func:`remember` keeps H0_k and u_k for the next label.
+step k's input. :func:`predict` builds both (log-kernels of the offline prior and Fourier features,
+:func:`gpnft.kernels.gp_inputs.fill_inputs`, with the vectorised exp and cos of
+:mod:`gpnft.kernels.vecmath`), does the update with the pending label (Cholesky solve for H0^-1 u,
+forgetting, gain, rank-one updates of W and of the symmetric P, both triangles) and the prediction at
+step k. :func:`remember` keeps H0_k and u_k for the next label.
 
 Inner loops run over contiguous memory with independent accumulators (so the compiler can vectorise
 them without reassociating sums); the results equal the NumPy/BLAS path to rounding
-(tests/test_kernels.py), not bit for bit (BLAS sums in another order).
+(tests/test_kernels.py), not bit for bit (BLAS sums in another order, exp and cos to one ulp).
 """
 
 from __future__ import annotations
@@ -19,7 +20,6 @@ import math
 import numpy as np
 
 from .gp_inputs import (  # noqa: I001
-    ACC,
     ALPHA,
     AMP2,
     CALIBRATE,
@@ -30,19 +30,19 @@ from .gp_inputs import (  # noqa: I001
     MEAN_LAB,
     MU_OFF,
     NOISE2,
-    ON,
     PENDING,
-    PHI,
     PLAIN,
     RES,
     RESCALE,
+    ROWS,
     SQRT_LAM,
     V_OFF,
     B,
-    G,
+    fill_inputs,
     offline,
 )
 from .jit import device, kernel
+from .vecmath import cos_block, exp_block
 
 
 @kernel
@@ -57,47 +57,94 @@ def remember(data, u, Hu, S):
 
 
 @kernel
-def step(K, Phi, PT, Pmean, prior_s, W0, Wh, P0, Dh, V, S, Hu, data, variance, mean_out, var_out, series, k):
-    """The pending label's update, then d̂_k (mean_out, n) and its variance (var_out, n) at step k's input.
+def predict(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, bits, PT, Pmean, prior_s, W0, Wh, P0, Dh, V, Y, Z, S, Hu,
+            variance, mean_out, var_out, series, k):  # fmt: skip
+    """Step k: both inputs, the pending label's update, then d̂_k (mean_out, n) and its variance (var_out, n).
 
-    K (n (M+1), 2) exp'd offline kernel values and Phi (D, 2) features, column 0 the label's input,
-    column 1 step k's. W = W0 + b Wh (D, n), P = P0 + alpha Dh (D, D), b and alpha in S. Row k of ``series``
-    (if any) gets [D, labels used].
+    out (R + D, 2): rows :R the offline log-kernels, then kernel values, rows R: the Fourier arguments,
+    then features; column 0 the label's input, column 1 step k's (:func:`gp_inputs.fill_inputs`). W = W0
+    + b Wh (D, n), P = P0 + alpha Dh (D, D), b and alpha in S. One pass over Dh and Wh serves both inputs:
+    with g = P' φ_L (P' the covariance after forgetting) and s = φ_L·g + noise², the update is
+    W += g r^T / s, P -= g g^T / s, so at step k's input φ_C the new mean is φ_C·W' = φ_C·W + (φ_C·g) r / s
+    and φ_C^T P φ_C = φ_C^T P' φ_C - (φ_C·g)² / s, from the products taken before the update. Y (2, D, 2)
+    and Z (2, 2, n) are work memory; ``bits`` (int64, >= 2 R) too. Row k of ``series`` (if
+    any) gets [D, labels used].
     """
     n = mean_out.shape[0]
     D = W0.shape[0]
     m1 = int(S[M1])
-    if S[PENDING] != 0.0:
+    rows = int(S[ROWS])
+    fill_inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S)
+    flat = out.reshape(out.size)
+    exp_block(flat, 0, 2 * rows, bits)
+    cos_block(flat, 2 * rows, flat.shape[0])
+    K, Phi = out[:rows], out[rows:]
+    pending = S[PENDING] != 0.0
+    if pending:
         _label(Hu, data, V, n)
         S[ALPHA] *= S[LAM]
         S[B] *= S[SQRT_LAM]
         offline(K, 0, PT, Pmean, prior_s, V, m1, n, False)
-        q = _gain(Phi, 0, W0, Wh, P0, Dh, V, S, n, D, MEAN_LAB)
-        s = q + S[NOISE2]
-        lam = S[LAM]
-        for i in range(n):
-            r = V[RES, i] - V[MEAN_LAB, i]
-            V[RES, i] = r
-            V[INNOV2, i] = V[INNOV2, i] * lam + (r * r) * (1.0 - lam)
-        cw = 1.0 / (s * S[B])
         for j in range(n):
-            rj = cw * V[RES, j]
-            for d in range(D):
-                Wh[d, j] += V[G, d] * rj
-        cp = -1.0 / (s * S[ALPHA])
+            V[MEAN_LAB, j] = V[MU_OFF, j]
+    offline(K, 1, PT, Pmean, prior_s, V, m1, n, variance)
+    # G = P' Φ (D, 2) and WF = Φ^T W (2, n), both columns from one pass over Dh and Wh (and W0, P0)
+    b, alpha = S[B], S[ALPHA]
+    G, WF = Y[0], Z[0]
+    np.dot(Dh, Phi, G)
+    np.dot(Phi.T, Wh, WF)
+    plain = S[PLAIN] != 0.0
+    if plain:
+        a2 = S[AMP2]
         for d in range(D):
-            gd = cp * V[G, d]
+            G[d, 0] = alpha * G[d, 0] + a2 * Phi[d, 0]
+            G[d, 1] = alpha * G[d, 1] + a2 * Phi[d, 1]
+        for r in range(2):
+            for j in range(n):
+                WF[r, j] *= b
+    else:
+        G0, WF0 = Y[1], Z[1]
+        np.dot(P0, Phi, G0)
+        np.dot(Phi.T, W0, WF0)
+        for d in range(D):
+            G[d, 0] = alpha * G[d, 0] + G0[d, 0]
+            G[d, 1] = alpha * G[d, 1] + G0[d, 1]
+        for r in range(2):
+            for j in range(n):
+                WF[r, j] = b * WF[r, j] + WF0[r, j]
+    q_c = 0.0
+    for d in range(D):
+        q_c += Phi[d, 1] * G[d, 1]
+    if pending:
+        q_l = 0.0
+        cross = 0.0
+        for d in range(D):
+            q_l += Phi[d, 0] * G[d, 0]
+            cross += Phi[d, 1] * G[d, 0]
+        s = q_l + S[NOISE2]
+        lam = S[LAM]
+        cw = 1.0 / (s * b)
+        cp = -1.0 / (s * alpha)
+        for j in range(n):
+            r = V[RES, j] - (V[MEAN_LAB, j] + WF[0, j])
+            V[RES, j] = r
+            V[INNOV2, j] = V[INNOV2, j] * lam + (r * r) * (1.0 - lam)
+            WF[1, j] += cross * r / s
+            rj = cw * r
+            for d in range(D):
+                Wh[d, j] += G[d, 0] * rj
+        for d in range(D):
+            gd = cp * G[d, 0]
             for e in range(D):
-                Dh[e, d] += V[G, e] * gd
+                Dh[e, d] += G[e, 0] * gd
+        q_c -= cross * cross / s
         S[LABELS] += 1.0
         S[PENDING] = 0.0
         _fold(Dh, S, ALPHA)
         _fold(Wh, S, B)
-    offline(K, 1, PT, Pmean, prior_s, V, m1, n, variance)
-    q = _gain(Phi, 1, W0, Wh, P0, Dh, V, S, n, D, -1)
     for i in range(n):
-        mean_out[i] = V[MU_OFF, i] + V[ON, i]
-        v = V[V_OFF, i] + (q + S[NOISE2])
+        mean_out[i] = V[MU_OFF, i] + WF[1, i]
+        v = V[V_OFF, i] + (q_c + S[NOISE2])
         if S[CALIBRATE] != 0.0:
             v += V[INNOV2, i]
         var_out[i] = v
@@ -142,38 +189,3 @@ def _label(Hu, data, V, n):
         Hu[i, n] = acc / Hu[i, i]
     for i in range(n):
         V[RES, i] = data[2 * n + i] - Hu[i, n]
-
-
-@device
-def _gain(Phi, r, W0, Wh, P0, Dh, V, S, n, D, mean_row):
-    """At phi = Phi[:, r]: V[ON] = phi W (n,), V[G] = P phi (D,); returns phi P phi (BLAS products on
-    the contiguous copy V[PHI] of phi). With ``mean_row`` >= 0 also V[mean_row] = offline mean + phi W."""
-    b, alpha = S[B], S[ALPHA]
-    phi, acc_n, acc_d = V[PHI, :D], V[ACC, :n], V[ACC, :D]
-    for d in range(D):
-        phi[d] = Phi[d, r]
-    np.dot(phi, Wh, acc_n)
-    for j in range(n):
-        V[ON, j] = b * acc_n[j]
-    if S[PLAIN] == 0.0:
-        np.dot(phi, W0, acc_n)
-        for j in range(n):
-            V[ON, j] += acc_n[j]
-    if mean_row >= 0:
-        for j in range(n):
-            V[mean_row, j] = V[MU_OFF, j] + V[ON, j]
-    np.dot(Dh, phi, acc_d)
-    for e in range(D):
-        V[G, e] = alpha * acc_d[e]
-    if S[PLAIN] != 0.0:
-        a2 = S[AMP2]
-        for e in range(D):
-            V[G, e] += a2 * phi[e]
-    else:
-        np.dot(P0, phi, acc_d)
-        for e in range(D):
-            V[G, e] += acc_d[e]
-    q = 0.0
-    for e in range(D):
-        q += phi[e] * V[G, e]
-    return q
