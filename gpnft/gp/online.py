@@ -253,21 +253,24 @@ class OnlineGP:
             S[kern.M1] = 1
             PT, Pmean, prior_s, n_out = np.zeros((n, 1, 1)), np.zeros((n, 1)), np.zeros(n), 0
         gather, freq = kern.gather_plan(self._writer, n)
-        Wc, bsq, const = kern.split_matrix(self._Wu, n_out, int(S[kern.M1]), rows)
-        # before the state: [log-kernels; features] of [label's input, step k's input] (out), work memory
-        before = (
-            gather, freq, self.x_mean, np.zeros((2, F)), np.zeros((F, 2)), Wc, bsq, const, np.zeros((rows + D, 2)),
-            np.zeros(2 * rows, dtype=np.int64), PT, Pmean, prior_s, np.asfortranarray(self.W0),
-        )  # fmt: skip
+        WcT, bsq, const = kern.split_matrix(self._Wu, n_out, int(S[kern.M1]), rows)
+        S[kern.FEATS], S[kern.NOUT], S[kern.WIDTH] = F, n_out, self._V.shape[1]
+        E = rows + D
+        consts = online_gp.pack((freq, self.x_mean, const, prior_s[:n_out], WcT, bsq, PT, Pmean))[0]
+        shapes = ((2, F), (2, F), (2, E), self._V.shape, (2, D), (2, D), (2, n), (2, n))
+        work, views = online_gp.pack([np.zeros(s) for s in shapes])
+        views[3][...] = self._V  # the work rows (calibration state) live in the packed buffer from now on
+        self._V = views[3]
+        self._innov2 = self._V[kern.INNOV2, :n]
+        ints = np.concatenate([gather, np.zeros(rows, dtype=np.int64)])
         Hu = np.zeros((n, n + 1))
-        after = (self._V, np.zeros((2, D, 2)), np.zeros((2, 2, n)), S, Hu)
-        x, c = StepInput(n), [a.copy(order="K") for a in before]  # the same memory layouts: no recompilation
+        before = (ints, consts, work, np.asfortranarray(self.W0))
+        x = StepInput(n)  # a first call on copies of everything (the same memory layouts: no recompilation)
         x.H0[:] = np.eye(n)
-        state = [a.copy(order="K") for a in (self._Wh, self._P0f, self._Dh)]
-        V1, Y1, Z1, S1, Hu1 = (a.copy(order="K") for a in after)
-        remember(x.data, np.zeros(n), Hu1, S1)
-        predict(x.data, 0.0, *c, *state, V1, Y1, Z1, S1, Hu1, True, np.zeros(n), np.zeros(n), self._series, 1 << 62)
-        return remember, predict, before, after, Hu
+        c = [a.copy(order="K") for a in (*before, self._Wh, self._P0f, self._Dh, S, Hu)]
+        remember(x.data, np.zeros(n), c[-1], c[-2])
+        predict(x.data, 0.0, *c, True, np.zeros(n), np.zeros(n), self._series, 1 << 62)
+        return remember, predict, before, (S, Hu), Hu
 
     def _features(self, raw: np.ndarray, variance: bool) -> None:
         """phi, the offline mean mu_off (n,) and (if ``variance``) v_off (n,) at a raw input (F,)."""

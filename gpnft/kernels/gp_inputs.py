@@ -3,11 +3,11 @@
 A predictor (gpnft/gp/sparse.py) evaluates, per output j and for all outputs in one matrix,
 log k_j(Z_j, x) as a linear function of u = [x - x̄, (x - x̄)², 1] (2F + 1 values), then exp; the
 online GP (gpnft/gp/online.py) appends its Fourier arguments Ω z + β to the same matrix, then cos.
-``inputs`` builds x from the StepInput block, u, the log-kernels K and the features Φ = cos(...) (one
-BLAS product for all), for one input (the sparse predictor) or two (the online GP: the pending label's
-input, then step k's), as columns; the caller applies NumPy's exp to K (vectorised; the compiled exp is
-one libm call per element).
-``offline`` is the prior's mean and variance from the exp'd K.
+``fill_inputs`` builds x from the StepInput block, then the log-kernels and the Fourier arguments (one
+pass over the matrix), for one input (the sparse predictor) or two (the online GP: the pending label's
+input, then step k's), as rows; the sparse predictor applies NumPy's exp, the online step the
+vectorised exp and cos of :mod:`gpnft.kernels.vecmath`.
+``offline`` is the prior's mean and variance from the exp'd kernel values.
 """
 
 from __future__ import annotations
@@ -20,7 +20,8 @@ from .jit import device, kernel
 
 # the float state array S (shared by the sparse and the online step)
 ALPHA, B, LAM, SQRT_LAM, NOISE2, AMP2, PLAIN, CALIBRATE, PENDING, LABELS, RESCALE, ROWS, M1, NAXES = range(14)
-STATE_SIZE = 14
+FEATS, NOUT, WIDTH = range(14, 17)  # the online step's packed arrays: F, outputs of the prior (n or 0), V's width
+STATE_SIZE = 17
 # rows of the work array V (rows, max(n, D, M + 1))
 MU_OFF, V_OFF, G, ON, RES, INNOV2, MEAN_LAB, ACC, PHI = range(9)
 WORK_ROWS = 9
@@ -43,9 +44,9 @@ def gather_plan(writer, n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def split_matrix(Wu: np.ndarray, n_out: int, m1: int, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(Wc (R + D, F), bsq (n_out, F), const (R + D,)) of the predictors' (R + D, 2F + 1) matrix on
+    """(WcT (F, R + D), bsq (n_out, F), const (R + D,)) of the predictors' (R + D, 2F + 1) matrix on
     u = [c, c², 1]: its c² columns are the same for every inducing point of an output (−s_j²/2) and zero on
-    each output's y_mean row and on the Fourier rows, so log k = Wc c + bsq_j · c² (inducing rows) + const,
+    each output's y_mean row and on the Fourier rows, so log k = WcT^T c + bsq_j · c² (inducing rows) + const,
     with half the memory and arithmetic. Raises ValueError if Wu does not have that structure."""
     F = (Wu.shape[1] - 1) // 2
     sq = Wu[:, F : 2 * F]
@@ -58,16 +59,16 @@ def split_matrix(Wu: np.ndarray, n_out: int, m1: int, rows: int) -> tuple[np.nda
             raise ValueError("the c² columns differ within an output")
     if np.any(sq[rows:] != 0.0):
         raise ValueError("the Fourier rows have c² terms")
-    return np.ascontiguousarray(Wu[:, :F]), bsq, np.ascontiguousarray(Wu[:, 2 * F])
+    return np.ascontiguousarray(Wu[:, :F].T), bsq, np.ascontiguousarray(Wu[:, 2 * F])
 
 
 @device
-def fill_inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S):
+def fill_inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S):
     """Step k's input into the last row of feat (r, F), r = 1 or 2; with r = 2 and a label pending, row 0
-    becomes the label's input (step k-1's input, still in row 1, with its q'' slot set to q''_k). Column
-    i of C (F, r) is x_i - x̄ (zero for a row without an input); out (R + D, r) = Wc C (one BLAS product)
-    + bsq_j · c² on the inducing rows of output j + const (:func:`split_matrix`): rows :R the
-    log-kernels, rows R: the Fourier arguments (the caller applies exp and cos)."""
+    becomes the label's input (step k-1's input, still in row 1, with its q'' slot set to q''_k). Row
+    i of C (r, F) is x - x̄ of input i; out (r, R + D): row i = WcT^T c + bsq_j · c² on the inducing
+    entries of output j + const (:func:`split_matrix`): entries :R the log-kernels, R: the Fourier
+    arguments (the caller applies exp and cos). A row without an input (no label pending) is left as is."""
     n = int(S[NAXES])
     F = feat.shape[1]
     last = feat.shape[0] - 1
@@ -84,72 +85,76 @@ def fill_inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S):
             feat[last, j] = math.sin(freq[j] * t)
         else:
             feat[last, j] = math.cos(freq[j] * t)
-    for r in range(last + 1):
-        on = r == last or label
-        for j in range(F):
-            C[j, r] = feat[r, j] - x_mean[j] if on else 0.0
-    np.dot(Wc, C, out)
     m1 = int(S[M1])
-    rows = int(S[ROWS])
+    width = out.shape[1]
     for r in range(last + 1):
+        if r != last and not label:
+            continue
+        c, o = C[r], out[r]
+        for f in range(F):
+            c[f] = feat[r, f] - x_mean[f]
+        for i in range(width):
+            o[i] = const[i]
+        for f in range(F):  # column by column: contiguous, vectorised
+            cf, w = c[f], WcT[f]
+            for i in range(width):
+                o[i] += w[i] * cf
         for j in range(bsq.shape[0]):
             sq = 0.0
             for f in range(F):
-                sq += bsq[j, f] * (C[f, r] * C[f, r])
-            base = j * m1
-            for m in range(m1 - 1):
-                out[base + m, r] += sq + const[base + m]
-            out[base + m1 - 1, r] += const[base + m1 - 1]
-        for c in range(rows, out.shape[0]):
-            out[c, r] += const[c]
+                sq += bsq[j, f] * (c[f] * c[f])
+            inducing = o[j * m1 : j * m1 + m1 - 1]
+            for m in range(inducing.shape[0]):
+                inducing[m] += sq
 
 
 @kernel
-def inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S):
-    """:func:`fill_inputs` for the sparse predictor (one input, no Fourier rows); the caller applies exp."""
-    fill_inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S)
+def inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S):
+    """:func:`fill_inputs` for the sparse predictor (one input, no Fourier entries); the caller applies exp."""
+    fill_inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S)
 
 
 @device
-def offline(K, r, PT, Pmean, prior_s, V, m1, n, variance):
-    """V[MU_OFF] (n,): the offline mean at input r (column r of K, (n (M+1), inputs), exp'd); with
+def offline(k, PT, Pmean, prior_s, V, m1, n, variance):
+    """V[MU_OFF] (n,): the offline mean at an input whose kernel values (n (M+1),, exp'd) are k; with
     ``variance`` also V[V_OFF] (n,) = max(prior_s - |w|², 0), w = rows 1..M of P k. PT (n, M+1, M+1) is
     P transposed (row 0 of P: the mean with y_mean; rows 1..M: y_std R, R upper triangular
     (gpnft.gp.sparse.variance_factor), so column c of P is zero below row c + 1 and is not read), Pmean
     (n, M+1) its row 0 (contiguous, for the steps without variance). With no prior (R = 0) both are 0."""
-    if K.shape[0] == 0:
+    if k.shape[0] == 0:
         for j in range(n):
             V[MU_OFF, j] = 0.0
             V[V_OFF, j] = 0.0
         return
+    acc = V[ACC, :m1]
     for j in range(n):
-        base = j * m1
+        kj = k[j * m1 : j * m1 + m1]
         if variance:
             for m in range(m1):
-                V[ACC, m] = 0.0
+                acc[m] = 0.0
             for c in range(m1):
-                kc = K[base + c, r]
-                for m in range(min(c + 2, m1)):
-                    V[ACC, m] += PT[j, c, m] * kc
-            V[MU_OFF, j] = V[ACC, 0]
+                kc, col = kj[c], PT[j, c, : min(c + 2, m1)]
+                for m in range(col.shape[0]):
+                    acc[m] += col[m] * kc
+            V[MU_OFF, j] = acc[0]
             w2 = 0.0
             for m in range(1, m1):
-                w2 += V[ACC, m] * V[ACC, m]
+                w2 += acc[m] * acc[m]
             v = prior_s[j] - w2
             V[V_OFF, j] = v if (v >= 0.0 or v != v) else 0.0  # NumPy's maximum(v, 0)
         else:
-            acc = 0.0
+            mean, row = 0.0, Pmean[j]
             for c in range(m1):
-                acc += Pmean[j, c] * K[base + c, r]
-            V[MU_OFF, j] = acc
+                mean += row[c] * kj[c]
+            V[MU_OFF, j] = mean
 
 
 @kernel
 def sparse_step(K, PT, Pmean, prior_s, V, S, variance, mean_out, var_out):
-    """The sparse predictor's mean (n,) and variance (n,) at the input of K's column 0 (the variance kept
+    """The sparse predictor's mean (n,) and variance (n,) at the input of K's row 0 (the variance kept
     from the last ``variance`` step otherwise)."""
     n = mean_out.shape[0]
-    offline(K, 0, PT, Pmean, prior_s, V, int(S[M1]), n, variance)
+    offline(K[0], PT, Pmean, prior_s, V, int(S[M1]), n, variance)
     for j in range(n):
         mean_out[j] = V[MU_OFF, j]
         var_out[j] = V[V_OFF, j]

@@ -23,6 +23,7 @@ from .gp_inputs import (  # noqa: I001
     ALPHA,
     AMP2,
     CALIBRATE,
+    FEATS,
     INNOV2,
     LABELS,
     LAM,
@@ -30,6 +31,7 @@ from .gp_inputs import (  # noqa: I001
     MEAN_LAB,
     MU_OFF,
     NOISE2,
+    NOUT,
     PENDING,
     PLAIN,
     RES,
@@ -37,6 +39,8 @@ from .gp_inputs import (  # noqa: I001
     ROWS,
     SQRT_LAM,
     V_OFF,
+    WIDTH,
+    WORK_ROWS,
     B,
     fill_inputs,
     offline,
@@ -56,87 +60,122 @@ def remember(data, u, Hu, S):
     S[PENDING] = 1.0
 
 
+def pack(arrays) -> tuple[np.ndarray, list[np.ndarray]]:
+    """One contiguous float64 buffer holding ``arrays`` one after another (C order), and views of it in
+    their shapes: :func:`predict` takes two such buffers instead of twenty arrays (a compiled call
+    costs about 50 ns per argument)."""
+    sizes = [int(np.size(a)) for a in arrays]
+    buf = np.zeros(sum(sizes))
+    views, o = [], 0
+    for a, size in zip(arrays, sizes, strict=True):
+        v = buf[o : o + size].reshape(np.shape(a))
+        v[...] = a
+        views.append(v)
+        o += size
+    return buf, views
+
+
 @kernel
-def predict(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, bits, PT, Pmean, prior_s, W0, Wh, P0, Dh, V, Y, Z, S, Hu,
-            variance, mean_out, var_out, series, k):  # fmt: skip
+def predict(data, t, ints, consts, work, W0, Wh, P0, Dh, S, Hu, variance, mean_out, var_out, series, k):
     """Step k: both inputs, the pending label's update, then d̂_k (mean_out, n) and its variance (var_out, n).
 
-    out (R + D, 2): rows :R the offline log-kernels, then kernel values, rows R: the Fourier arguments,
-    then features; column 0 the label's input, column 1 step k's (:func:`gp_inputs.fill_inputs`). W = W0
-    + b Wh (D, n), P = P0 + alpha Dh (D, D), b and alpha in S. One pass over Dh and Wh serves both inputs:
-    with g = P' φ_L (P' the covariance after forgetting) and s = φ_L·g + noise², the update is
-    W += g r^T / s, P -= g g^T / s, so at step k's input φ_C the new mean is φ_C·W' = φ_C·W + (φ_C·g) r / s
-    and φ_C^T P φ_C = φ_C^T P' φ_C - (φ_C·g)² / s, from the products taken before the update. Y (2, D, 2)
-    and Z (2, 2, n) are work memory; ``bits`` (int64, >= 2 R) too. Row k of ``series`` (if
-    any) gets [D, labels used].
+    ``consts`` packs (:func:`pack`) freq (F,), x̄ (F,), const (E,), prior_s (n_p,), WcT (F, E), bsq (n_p, F),
+    PT (n, M+1, M+1), Pmean (n, M+1) (E = R + D, n_p = n with a prior, 0 without); ``work`` packs
+    feat (2, F), C (2, F), out (2, E), V (WORK_ROWS, width), G (2, D), G0 (2, D), WF (2, n), WF0 (2, n);
+    ``ints`` is the gather plan (F,) then 2 R int64 of work memory. Row 0 of out is the label's input,
+    row 1 step k's (:func:`gp_inputs.fill_inputs`): entries :R the offline kernel values, R: the features.
+    W = W0 + b Wh (D, n), P = P0 + alpha Dh (D, D, symmetric: its columns are read as rows), b and alpha
+    in S. One pass over Dh and Wh serves both inputs: with g = P' φ_L (P' the covariance after
+    forgetting) and s = φ_L·g + noise², the update is W += g r^T / s, P -= g g^T / s, so at step k's
+    input φ_C the new mean is φ_C·W' = φ_C·W + (φ_C·g) r / s and φ_C^T P φ_C = φ_C^T P' φ_C - (φ_C·g)² / s,
+    from products taken before the update. Row k of ``series`` (if any) gets [D, labels used].
     """
     n = mean_out.shape[0]
     D = W0.shape[0]
-    m1 = int(S[M1])
-    rows = int(S[ROWS])
-    fill_inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S)
-    flat = out.reshape(out.size)
-    exp_block(flat, 0, 2 * rows, bits)
-    cos_block(flat, 2 * rows, flat.shape[0])
-    K, Phi = out[:rows], out[rows:]
+    F, R, m1, n_p, width = int(S[FEATS]), int(S[ROWS]), int(S[M1]), int(S[NOUT]), int(S[WIDTH])
+    E = R + D
+    gather, bits = ints[:F], ints[F : F + R]
+    freq, x_mean, const, prior_s = consts[:F], consts[F : 2 * F], consts[2 * F : 2 * F + E], consts[2 * F + E : 2 * F + E + n_p]
+    o = 2 * F + E + n_p
+    WcT = consts[o : o + F * E].reshape((F, E))
+    o += F * E
+    bsq = consts[o : o + n_p * F].reshape((n_p, F))
+    o += n_p * F
+    PT = consts[o : o + n * m1 * m1].reshape((n, m1, m1))
+    o += n * m1 * m1
+    Pmean = consts[o : o + n * m1].reshape((n, m1))
+    feat, C = work[: 2 * F].reshape((2, F)), work[2 * F : 4 * F].reshape((2, F))
+    o = 4 * F
+    out = work[o : o + 2 * E].reshape((2, E))
+    o += 2 * E
+    V = work[o : o + WORK_ROWS * width].reshape((WORK_ROWS, width))
+    o += WORK_ROWS * width
+    G, G0 = work[o : o + 2 * D].reshape((2, D)), work[o + 2 * D : o + 4 * D].reshape((2, D))
+    o += 4 * D
+    WF, WF0 = work[o : o + 2 * n].reshape((2, n)), work[o + 2 * n : o + 4 * n].reshape((2, n))
+
     pending = S[PENDING] != 0.0
+    fill_inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S)
+    first = 0 if pending else 1
+    for r in range(first, 2):
+        row = out[r]
+        exp_block(row, 0, R, bits)
+        cos_block(row, R, E)
+    K0, K1, Phi0, Phi1 = out[0, :R], out[1, :R], out[0, R:], out[1, R:]
     if pending:
         _label(Hu, data, V, n)
         S[ALPHA] *= S[LAM]
         S[B] *= S[SQRT_LAM]
-        offline(K, 0, PT, Pmean, prior_s, V, m1, n, False)
+        offline(K0, PT, Pmean, prior_s, V, m1, n, False)
         for j in range(n):
             V[MEAN_LAB, j] = V[MU_OFF, j]
-    offline(K, 1, PT, Pmean, prior_s, V, m1, n, variance)
-    # G = P' Φ (D, 2) and WF = Φ^T W (2, n), both columns from one pass over Dh and Wh (and W0, P0)
+    offline(K1, PT, Pmean, prior_s, V, m1, n, variance)
+    # G = P' [φ_L, φ_C] (2, D) and WF = [φ_L, φ_C] W (2, n): one pass over Dh and Wh (and P0, W0)
     b, alpha = S[B], S[ALPHA]
-    G, WF = Y[0], Z[0]
-    np.dot(Dh, Phi, G)
-    np.dot(Phi.T, Wh, WF)
-    plain = S[PLAIN] != 0.0
-    if plain:
+    _products(Dh.T, Wh.T, Phi0, Phi1, G, WF, pending)
+    if S[PLAIN] != 0.0:
         a2 = S[AMP2]
-        for d in range(D):
-            G[d, 0] = alpha * G[d, 0] + a2 * Phi[d, 0]
-            G[d, 1] = alpha * G[d, 1] + a2 * Phi[d, 1]
-        for r in range(2):
+        for r in range(first, 2):
+            g, phi = G[r], out[r, R:]
+            for d in range(D):
+                g[d] = alpha * g[d] + a2 * phi[d]
             for j in range(n):
                 WF[r, j] *= b
     else:
-        G0, WF0 = Y[1], Z[1]
-        np.dot(P0, Phi, G0)
-        np.dot(Phi.T, W0, WF0)
-        for d in range(D):
-            G[d, 0] = alpha * G[d, 0] + G0[d, 0]
-            G[d, 1] = alpha * G[d, 1] + G0[d, 1]
-        for r in range(2):
+        _products(P0.T, W0.T, Phi0, Phi1, G0, WF0, pending)
+        for r in range(first, 2):
+            g, g0 = G[r], G0[r]
+            for d in range(D):
+                g[d] = alpha * g[d] + g0[d]
             for j in range(n):
                 WF[r, j] = b * WF[r, j] + WF0[r, j]
+    gl, gc = G[0], G[1]
     q_c = 0.0
     for d in range(D):
-        q_c += Phi[d, 1] * G[d, 1]
+        q_c += Phi1[d] * gc[d]
     if pending:
         q_l = 0.0
         cross = 0.0
         for d in range(D):
-            q_l += Phi[d, 0] * G[d, 0]
-            cross += Phi[d, 1] * G[d, 0]
+            q_l += Phi0[d] * gl[d]
+            cross += Phi1[d] * gl[d]
         s = q_l + S[NOISE2]
         lam = S[LAM]
         cw = 1.0 / (s * b)
         cp = -1.0 / (s * alpha)
+        WhT, DhT = Wh.T, Dh.T
         for j in range(n):
             r = V[RES, j] - (V[MEAN_LAB, j] + WF[0, j])
             V[RES, j] = r
             V[INNOV2, j] = V[INNOV2, j] * lam + (r * r) * (1.0 - lam)
             WF[1, j] += cross * r / s
-            rj = cw * r
+            rj, wj = cw * r, WhT[j]
             for d in range(D):
-                Wh[d, j] += G[d, 0] * rj
+                wj[d] += gl[d] * rj
         for d in range(D):
-            gd = cp * G[d, 0]
+            gd, col = cp * gl[d], DhT[d]
             for e in range(D):
-                Dh[e, d] += G[e, 0] * gd
+                col[e] += gl[e] * gd
         q_c -= cross * cross / s
         S[LABELS] += 1.0
         S[PENDING] = 0.0
@@ -151,6 +190,35 @@ def predict(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, bits, P
     if k < series.shape[0]:
         series[k, 0] = D
         series[k, 1] = S[LABELS]
+
+
+@device
+def _products(AT, WT, phi0, phi1, G, WF, both):
+    """G[r] = A φ_r (A symmetric (D, D), read by its rows AT[d]) and WF[r] = φ_r W (W (D, n), read as WT
+    (n, D)), for r = 1 and, if ``both``, r = 0: one pass over A and W."""
+    D = phi0.shape[0]
+    g0, g1 = G[0], G[1]
+    for e in range(D):
+        g0[e] = 0.0
+        g1[e] = 0.0
+    for d in range(D):
+        a, p0, p1 = AT[d], phi0[d], phi1[d]
+        if both:
+            for e in range(D):
+                g0[e] += a[e] * p0
+                g1[e] += a[e] * p1
+        else:
+            for e in range(D):
+                g1[e] += a[e] * p1
+    for j in range(WT.shape[0]):
+        w = WT[j]
+        s0 = 0.0
+        s1 = 0.0
+        for d in range(D):
+            s0 += phi0[d] * w[d]
+            s1 += phi1[d] * w[d]
+        WF[0, j] = s0
+        WF[1, j] = s1
 
 
 @device
