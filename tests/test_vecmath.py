@@ -85,9 +85,21 @@ def test_out_of_range_values_send_the_block_to_libm():
     x = np.array([0.5, np.nan, np.inf, -np.inf, 710.0, -746.0, -700.5, 3.0])
     np.testing.assert_array_equal(_run_exp(x), _libm_exp(x))
     assert _run_exp(x)[4] == np.inf and _run_exp(x)[5] == 0.0
+    assert np.isnan(_run_exp(x)[1])
     y = np.array([0.5, 1e5, -3e7, 1e300, 2.0, np.inf, np.nan])
     np.testing.assert_array_equal(_run_cos(y), _libm_cos(y))
     assert np.isnan(_run_cos(y)[5:]).all()
+
+
+def test_exp_is_zero_below_exp_zero_and_libm_above():
+    """Far from every inducing point (log-kernels below -708.4) the fast path stays and gives exactly 0,
+    where libm gives subnormal numbers below 2.23e-308; -inf gives 0 as libm does."""
+    x = np.array([-2.0, -707.9, -708.39, -708.4, -708.41, -720.0, -745.5, -1e6, -np.inf, 1.5])
+    got, ref = _run_exp(x), _libm_exp(x)
+    below = x <= vecmath.EXP_ZERO
+    np.testing.assert_array_equal(got[below], 0.0)
+    assert np.all(ref[below] < 2.2250738585072014e-308)
+    assert np.all(np.abs(got[~below] - ref[~below]) <= 1.5 * ULP1 * ref[~below])
 
 
 def test_only_the_block_changes():

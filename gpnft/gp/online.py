@@ -230,6 +230,7 @@ class OnlineGP:
         self.after_step_of_law = None
         if self._compiled is not None:
             self.predict_step = self._predict_step_compiled  # one call less per step
+            self._predict_kernel, self._packed = self._compiled[1], self._compiled[2]
             remember, Hu, S = self._compiled[0], self._compiled[-1], self._S
             self.after_step_of_law = lambda x, u, a: remember(x.data, u, Hu, S)  # Estimator.after_step, direct
 
@@ -254,23 +255,26 @@ class OnlineGP:
             PT, Pmean, prior_s, n_out = np.zeros((n, 1, 1)), np.zeros((n, 1)), np.zeros(n), 0
         gather, freq = kern.gather_plan(self._writer, n)
         WcT, bsq, const = kern.split_matrix(self._Wu, n_out, int(S[kern.M1]), rows)
-        S[kern.FEATS], S[kern.NOUT], S[kern.WIDTH] = F, n_out, self._V.shape[1]
+        S[kern.FEATS], S[kern.NOUT], S[kern.WIDTH], S[kern.FOURIER] = F, n_out, self._V.shape[1], D
         E = rows + D
-        consts = online_gp.pack((freq, self.x_mean, const, prior_s[:n_out], WcT, bsq, PT, Pmean))[0]
-        shapes = ((2, F), (2, F), (2, E), self._V.shape, (2, D), (2, D), (2, n), (2, n))
+        P0, W0T = np.asarray(self.P0, float), np.asarray(self.W0, float).T
+        consts = online_gp.pack((freq, self.x_mean, const, prior_s[:n_out], WcT, bsq, PT, Pmean, W0T, P0))[0]
+        shapes = ((2, F), (2, F), (2, E), self._V.shape, (2, D), (2, D), (2, n), (2, n), (2, D))
         work, views = online_gp.pack([np.zeros(s) for s in shapes])
         views[3][...] = self._V  # the work rows (calibration state) live in the packed buffer from now on
         self._V = views[3]
         self._innov2 = self._V[kern.INNOV2, :n]
+        # the state too: S, [H0 | u] of the pending label, W - W0 and P - P0 (views keep their Python names)
+        state, (self._S, Hu, WhT, Dh) = online_gp.pack((S, np.zeros((n, n + 1)), self._Wh.T, self._Dh))
+        self._Wh, self._Dh = WhT.T, Dh
         ints = np.concatenate([gather, np.zeros(rows, dtype=np.int64)])
-        Hu = np.zeros((n, n + 1))
-        before = (ints, consts, work, np.asfortranarray(self.W0))
+        before = (ints, consts, work, state)
         x = StepInput(n)  # a first call on copies of everything (the same memory layouts: no recompilation)
         x.H0[:] = np.eye(n)
-        c = [a.copy(order="K") for a in (*before, self._Wh, self._P0f, self._Dh, S, Hu)]
-        remember(x.data, np.zeros(n), c[-1], c[-2])
+        c = [a.copy() for a in before]
+        remember(x.data, np.zeros(n), Hu.copy(), c[3][: kern.STATE_SIZE])
         predict(x.data, 0.0, *c, True, np.zeros(n), np.zeros(n), self._series, 1 << 62)
-        return remember, predict, before, (S, Hu), Hu
+        return remember, predict, before, Hu
 
     def _features(self, raw: np.ndarray, variance: bool) -> None:
         """phi, the offline mean mu_off (n,) and (if ``variance``) v_off (n,) at a raw input (F,)."""
@@ -312,11 +316,9 @@ class OnlineGP:
     def _predict_step_compiled(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
         """The update with the pending label and the prediction at step k in one compiled call, whose time
         is the series' update_us."""
-        _, predict, before, after, _ = self._compiled
         k, every = self._step, self.variance_every
         t0 = _clock()
-        predict(x.data, x.t, *before, self._Wh, self._P0f, self._Dh, *after, every == 1 or k % every == 0, mean_out, var_out,
-                self._series, k)  # fmt: skip
+        self._predict_kernel(x.data, x.t, *self._packed, every == 1 or k % every == 0, mean_out, var_out, self._series, k)
         if k < self.capacity:
             self._series[k, 2] = (_clock() - t0) * 1e-3
         self._step = k + 1

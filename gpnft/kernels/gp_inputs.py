@@ -4,7 +4,7 @@ A predictor (gpnft/gp/sparse.py) evaluates, per output j and for all outputs in 
 log k_j(Z_j, x) as a linear function of u = [x - x̄, (x - x̄)², 1] (2F + 1 values), then exp; the
 online GP (gpnft/gp/online.py) appends its Fourier arguments Ω z + β to the same matrix, then cos.
 ``fill_inputs`` builds x from the StepInput block, then the log-kernels and the Fourier arguments (one
-pass over the matrix), for one input (the sparse predictor) or two (the online GP: the pending label's
+BLAS product), for one input (the sparse predictor) or two (the online GP: the pending label's
 input, then step k's), as rows; the sparse predictor applies NumPy's exp, the online step the
 vectorised exp and cos of :mod:`gpnft.kernels.vecmath`.
 ``offline`` is the prior's mean and variance from the exp'd kernel values.
@@ -20,8 +20,9 @@ from .jit import device, kernel
 
 # the float state array S (shared by the sparse and the online step)
 ALPHA, B, LAM, SQRT_LAM, NOISE2, AMP2, PLAIN, CALIBRATE, PENDING, LABELS, RESCALE, ROWS, M1, NAXES = range(14)
-FEATS, NOUT, WIDTH = range(14, 17)  # the online step's packed arrays: F, outputs of the prior (n or 0), V's width
-STATE_SIZE = 17
+# the online step's packed arrays: F, outputs of the prior (n or 0), V's width, D
+FEATS, NOUT, WIDTH, FOURIER = range(14, 18)
+STATE_SIZE = 18
 # rows of the work array V (rows, max(n, D, M + 1))
 MU_OFF, V_OFF, G, ON, RES, INNOV2, MEAN_LAB, ACC, PHI = range(9)
 WORK_ROWS = 9
@@ -68,7 +69,7 @@ def fill_inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S)
     becomes the label's input (step k-1's input, still in row 1, with its q'' slot set to q''_k). Row
     i of C (r, F) is x - x̄ of input i; out (r, R + D): row i = WcT^T c + bsq_j · c² on the inducing
     entries of output j + const (:func:`split_matrix`): entries :R the log-kernels, R: the Fourier
-    arguments (the caller applies exp and cos). A row without an input (no label pending) is left as is."""
+    arguments (the caller applies exp and cos). A row without an input (no label pending) has c = 0."""
     n = int(S[NAXES])
     F = feat.shape[1]
     last = feat.shape[0] - 1
@@ -86,19 +87,19 @@ def fill_inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S)
         else:
             feat[last, j] = math.cos(freq[j] * t)
     m1 = int(S[M1])
-    width = out.shape[1]
     for r in range(last + 1):
-        if r != last and not label:
-            continue
+        c = C[r]
+        if r == last or label:
+            for f in range(F):
+                c[f] = feat[r, f] - x_mean[f]
+        else:
+            for f in range(F):
+                c[f] = 0.0
+    np.dot(C, WcT, out)  # one BLAS product for both inputs (FMA and register blocking: faster than loops here)
+    for r in range(last + 1):
         c, o = C[r], out[r]
-        for f in range(F):
-            c[f] = feat[r, f] - x_mean[f]
-        for i in range(width):
-            o[i] = const[i]
-        for f in range(F):  # column by column: contiguous, vectorised
-            cf, w = c[f], WcT[f]
-            for i in range(width):
-                o[i] += w[i] * cf
+        for i in range(o.shape[0]):
+            o[i] += const[i]
         for j in range(bsq.shape[0]):
             sq = 0.0
             for f in range(F):

@@ -24,6 +24,7 @@ from .gp_inputs import (  # noqa: I001
     AMP2,
     CALIBRATE,
     FEATS,
+    FOURIER,
     INNOV2,
     LABELS,
     LAM,
@@ -38,6 +39,7 @@ from .gp_inputs import (  # noqa: I001
     RESCALE,
     ROWS,
     SQRT_LAM,
+    STATE_SIZE,
     V_OFF,
     WIDTH,
     WORK_ROWS,
@@ -76,12 +78,14 @@ def pack(arrays) -> tuple[np.ndarray, list[np.ndarray]]:
 
 
 @kernel
-def predict(data, t, ints, consts, work, W0, Wh, P0, Dh, S, Hu, variance, mean_out, var_out, series, k):
+def predict(data, t, ints, consts, work, state, variance, mean_out, var_out, series, k):
     """Step k: both inputs, the pending label's update, then d̂_k (mean_out, n) and its variance (var_out, n).
 
     ``consts`` packs (:func:`pack`) freq (F,), x̄ (F,), const (E,), prior_s (n_p,), WcT (F, E), bsq (n_p, F),
-    PT (n, M+1, M+1), Pmean (n, M+1) (E = R + D, n_p = n with a prior, 0 without); ``work`` packs
-    feat (2, F), C (2, F), out (2, E), V (WORK_ROWS, width), G (2, D), G0 (2, D), WF (2, n), WF0 (2, n);
+    PT (n, M+1, M+1), Pmean (n, M+1), W0^T (n, D), P0 (D, D) (E = R + D, n_p = n with a prior, 0 without);
+    ``state`` packs S (STATE_SIZE,), Hu (n, n + 1) (:func:`remember`), Wh^T (n, D) and Dh (D, D); ``work`` packs
+    feat (2, F), C (2, F), out (2, E), V (WORK_ROWS, width), G (2, D), G0 (2, D), WF (2, n), WF0 (2, n),
+    Phi (2, D);
     ``ints`` is the gather plan (F,) then 2 R int64 of work memory. Row 0 of out is the label's input,
     row 1 step k's (:func:`gp_inputs.fill_inputs`): entries :R the offline kernel values, R: the features.
     W = W0 + b Wh (D, n), P = P0 + alpha Dh (D, D, symmetric: its columns are read as rows), b and alpha
@@ -91,8 +95,14 @@ def predict(data, t, ints, consts, work, W0, Wh, P0, Dh, S, Hu, variance, mean_o
     from products taken before the update. Row k of ``series`` (if any) gets [D, labels used].
     """
     n = mean_out.shape[0]
-    D = W0.shape[0]
-    F, R, m1, n_p, width = int(S[FEATS]), int(S[ROWS]), int(S[M1]), int(S[NOUT]), int(S[WIDTH])
+    S = state[:STATE_SIZE]
+    F, R, m1, n_p, width, D = int(S[FEATS]), int(S[ROWS]), int(S[M1]), int(S[NOUT]), int(S[WIDTH]), int(S[FOURIER])
+    o = STATE_SIZE
+    Hu = state[o : o + n * (n + 1)].reshape((n, n + 1))
+    o += n * (n + 1)
+    Wh = state[o : o + n * D].reshape((n, D)).T
+    o += n * D
+    Dh = state[o : o + D * D].reshape((D, D))
     E = R + D
     gather, bits = ints[:F], ints[F : F + R]
     freq, x_mean, const, prior_s = consts[:F], consts[F : 2 * F], consts[2 * F : 2 * F + E], consts[2 * F + E : 2 * F + E + n_p]
@@ -104,6 +114,10 @@ def predict(data, t, ints, consts, work, W0, Wh, P0, Dh, S, Hu, variance, mean_o
     PT = consts[o : o + n * m1 * m1].reshape((n, m1, m1))
     o += n * m1 * m1
     Pmean = consts[o : o + n * m1].reshape((n, m1))
+    o += n * m1
+    W0 = consts[o : o + n * D].reshape((n, D)).T
+    o += n * D
+    P0 = consts[o : o + D * D].reshape((D, D))
     feat, C = work[: 2 * F].reshape((2, F)), work[2 * F : 4 * F].reshape((2, F))
     o = 4 * F
     out = work[o : o + 2 * E].reshape((2, E))
@@ -113,6 +127,8 @@ def predict(data, t, ints, consts, work, W0, Wh, P0, Dh, S, Hu, variance, mean_o
     G, G0 = work[o : o + 2 * D].reshape((2, D)), work[o + 2 * D : o + 4 * D].reshape((2, D))
     o += 4 * D
     WF, WF0 = work[o : o + 2 * n].reshape((2, n)), work[o + 2 * n : o + 4 * n].reshape((2, n))
+    o += 4 * n
+    Phi = work[o : o + 2 * D].reshape((2, D))  # the features, contiguous for BLAS
 
     pending = S[PENDING] != 0.0
     fill_inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S)
@@ -121,7 +137,7 @@ def predict(data, t, ints, consts, work, W0, Wh, P0, Dh, S, Hu, variance, mean_o
         row = out[r]
         exp_block(row, 0, R, bits)
         cos_block(row, R, E)
-    K0, K1, Phi0, Phi1 = out[0, :R], out[1, :R], out[0, R:], out[1, R:]
+    K0, K1 = out[0, :R], out[1, :R]
     if pending:
         _label(Hu, data, V, n)
         S[ALPHA] *= S[LAM]
@@ -132,17 +148,20 @@ def predict(data, t, ints, consts, work, W0, Wh, P0, Dh, S, Hu, variance, mean_o
     offline(K1, PT, Pmean, prior_s, V, m1, n, variance)
     # G = P' [φ_L, φ_C] (2, D) and WF = [φ_L, φ_C] W (2, n): one pass over Dh and Wh (and P0, W0)
     b, alpha = S[B], S[ALPHA]
-    _products(Dh.T, Wh.T, Phi0, Phi1, G, WF, pending)
+    for r in range(2):
+        for d in range(D):
+            Phi[r, d] = out[r, R + d]
+    _products(Dh, Wh, Phi, G, WF)
     if S[PLAIN] != 0.0:
         a2 = S[AMP2]
         for r in range(first, 2):
-            g, phi = G[r], out[r, R:]
+            g, phi = G[r], Phi[r]
             for d in range(D):
                 g[d] = alpha * g[d] + a2 * phi[d]
             for j in range(n):
                 WF[r, j] *= b
     else:
-        _products(P0.T, W0.T, Phi0, Phi1, G0, WF0, pending)
+        _products(P0, W0, Phi, G0, WF0)
         for r in range(first, 2):
             g, g0 = G[r], G0[r]
             for d in range(D):
@@ -152,18 +171,18 @@ def predict(data, t, ints, consts, work, W0, Wh, P0, Dh, S, Hu, variance, mean_o
     gl, gc = G[0], G[1]
     q_c = 0.0
     for d in range(D):
-        q_c += Phi1[d] * gc[d]
+        q_c += Phi[1, d] * gc[d]
     if pending:
         q_l = 0.0
         cross = 0.0
         for d in range(D):
-            q_l += Phi0[d] * gl[d]
-            cross += Phi1[d] * gl[d]
+            q_l += Phi[0, d] * gl[d]
+            cross += Phi[1, d] * gl[d]
         s = q_l + S[NOISE2]
         lam = S[LAM]
         cw = 1.0 / (s * b)
         cp = -1.0 / (s * alpha)
-        WhT, DhT = Wh.T, Dh.T
+        WhT = Wh.T  # (n, D), C order: rows contiguous
         for j in range(n):
             r = V[RES, j] - (V[MEAN_LAB, j] + WF[0, j])
             V[RES, j] = r
@@ -173,7 +192,7 @@ def predict(data, t, ints, consts, work, W0, Wh, P0, Dh, S, Hu, variance, mean_o
             for d in range(D):
                 wj[d] += gl[d] * rj
         for d in range(D):
-            gd, col = cp * gl[d], DhT[d]
+            gd, col = cp * gl[d], Dh[d]  # Dh is symmetric: row d is column d
             for e in range(D):
                 col[e] += gl[e] * gd
         q_c -= cross * cross / s
@@ -193,32 +212,11 @@ def predict(data, t, ints, consts, work, W0, Wh, P0, Dh, S, Hu, variance, mean_o
 
 
 @device
-def _products(AT, WT, phi0, phi1, G, WF, both):
-    """G[r] = A φ_r (A symmetric (D, D), read by its rows AT[d]) and WF[r] = φ_r W (W (D, n), read as WT
-    (n, D)), for r = 1 and, if ``both``, r = 0: one pass over A and W."""
-    D = phi0.shape[0]
-    g0, g1 = G[0], G[1]
-    for e in range(D):
-        g0[e] = 0.0
-        g1[e] = 0.0
-    for d in range(D):
-        a, p0, p1 = AT[d], phi0[d], phi1[d]
-        if both:
-            for e in range(D):
-                g0[e] += a[e] * p0
-                g1[e] += a[e] * p1
-        else:
-            for e in range(D):
-                g1[e] += a[e] * p1
-    for j in range(WT.shape[0]):
-        w = WT[j]
-        s0 = 0.0
-        s1 = 0.0
-        for d in range(D):
-            s0 += phi0[d] * w[d]
-            s1 += phi1[d] * w[d]
-        WF[0, j] = s0
-        WF[1, j] = s1
+def _products(A, W, Phi, G, WF):
+    """G = Phi A (2, D) (= (A Phi^T)^T, A symmetric (D, D)) and WF = Phi W (2, n): two BLAS products,
+    one pass over A and W for both inputs."""
+    np.dot(Phi, A, G)
+    np.dot(Phi, W, WF)
 
 
 @device

@@ -7,9 +7,10 @@ emits SIMD code for them (AVX-512 here: 8 lanes), about 5x fewer cycles than lib
 
 Both reduce the argument the classical way (Cody & Waite, as fdlibm does) and evaluate a polynomial on
 the reduced range; errors are about one unit in the last place (tests/test_vecmath.py measures them
-against NumPy's over wide ranges). Arguments outside the fast range (|x| >= EXP_FAST for exp,
-|x| >= COS_FAST for cos, NaN, ±inf) make the whole block go through libm instead, so every input gets
-libm's answer for overflow, underflow, NaN and huge arguments.
+against libm's over wide ranges). exp returns 0 below EXP_ZERO (libm's answers there are the
+subnormal numbers below 2.23e-308: a kernel value that far from an inducing point is nothing); an
+argument above EXP_FAST, |x| >= COS_FAST for cos, NaN or +inf makes the whole block go through libm
+instead, so it gets libm's answer for overflow, NaN and huge arguments.
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ import numpy as np
 
 from .jit import device
 
-EXP_FAST = 700.0  # exp(±700) is far from overflow and from the subnormals: 2^k below is a normal number
+EXP_FAST = 700.0  # far from overflow (709.78)
+EXP_ZERO = -708.4  # exp below it is subnormal (< 2.2251e-308); above it 2^k below is a normal number
 COS_FAST = 1.0e5  # n (π/2) with |n| < 2^17 is exact in the three-part π/2 below
 
 _LOG2E = 1.4426950408889634
@@ -43,20 +45,20 @@ _S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969
 
 @device
 def exp_block(a, lo, hi, bits):
-    """a[lo:hi] = exp(a[lo:hi]) in place (a 1-D, contiguous). ``bits`` (int64, >= hi - lo) is work
-    memory; its float64 view must be passed as ``a`` cannot be reinterpreted inside the loop."""
+    """a[lo:hi] = exp(a[lo:hi]) in place (a 1-D, contiguous); 0 below EXP_ZERO (where libm's answers are
+    subnormal numbers below 2.23e-308). ``bits`` (int64, >= hi - lo) is work memory."""
     a = a[lo:hi]  # indices from 0: no negative-index wraparound in the loops, which would stop vectorising
     fast = True
     for i in range(a.shape[0]):
-        x = a[i]
-        fast &= -EXP_FAST < x < EXP_FAST  # False for NaN
+        fast &= a[i] < EXP_FAST  # False for NaN
     if not fast:
         for i in range(a.shape[0]):
             a[i] = math.exp(a[i])
         return
     scale = bits.view(np.float64)
     for i in range(a.shape[0]):
-        x = a[i]
+        x0 = a[i]
+        x = x0 if x0 > EXP_ZERO else EXP_ZERO
         k = np.floor(x * _LOG2E + 0.5)
         xh = x - k * _LN2_HI
         xl = k * _LN2_LO
@@ -64,7 +66,7 @@ def exp_block(a, lo, hi, bits):
         t = r * r
         c = r - t * (_P1 + t * (_P2 + t * (_P3 + t * (_P4 + t * _P5))))
         a[i] = 1.0 - ((xl - (r * c) / (2.0 - c)) - xh)
-        bits[i] = (np.int64(k) + 1023) << 52  # the bits of 2^k
+        bits[i] = ((np.int64(k) + 1023) << 52) if x0 > EXP_ZERO else 0  # the bits of 2^k, or of +0.0
     for i in range(a.shape[0]):
         a[i] *= scale[i]
 
