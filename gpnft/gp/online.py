@@ -254,7 +254,8 @@ class OnlineGP:
             S[kern.M1] = 1
             PT, Pmean, prior_s, n_out = np.zeros((n, 1, 1)), np.zeros((n, 1)), np.zeros(n), 0
         gather, freq = kern.gather_plan(self._writer, n)
-        WcT, bsq, const = kern.split_matrix(self._Wu, n_out, int(S[kern.M1]), rows)
+        Wc, bsq, const = kern.split_matrix(self._Wu, n_out, int(S[kern.M1]), rows)
+        WcT = np.ascontiguousarray(Wc.T)
         S[kern.FEATS], S[kern.NOUT], S[kern.WIDTH], S[kern.FOURIER] = F, n_out, self._V.shape[1], D
         E = rows + D
         P0, W0T = np.asarray(self.P0, float), np.asarray(self.W0, float).T

@@ -224,10 +224,10 @@ class SparseGP:
         S[gp_inputs.M1], S[gp_inputs.NAXES], S[gp_inputs.ROWS] = M + 1, n, len(self._W)
         gather, freq = gp_inputs.gather_plan(self._writer, n)
         R = len(self._W)
-        WcT, bsq, const = gp_inputs.split_matrix(self._W, n, M + 1, R)
+        Wc, bsq, const = gp_inputs.split_matrix(self._W, n, M + 1, R)
         P = np.asarray(self._P, float)
         parts = (
-            gather, freq, np.zeros((1, F)), np.zeros((1, F)), WcT, bsq, const, np.zeros((1, R)),
+            gather, freq, np.zeros((1, F)), np.zeros((F, 1)), Wc, bsq, const, np.zeros((R, 1)),
             np.ascontiguousarray(P.transpose(0, 2, 1)), np.ascontiguousarray(P[:, 0, :]), np.asarray(self._prior_s, float),
             np.zeros((gp_inputs.WORK_ROWS, max(n, M + 1))), S,
         )  # fmt: skip
@@ -248,8 +248,8 @@ class SparseGP:
     def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
         k = self._compiled
         if k is not None:  # two compiled calls and exp (the NumPy calls below, written out)
-            inputs, step, gather, freq, feat, C, WcT, bsq, const, K, PT, Pmean, prior_s, V, S = k
-            inputs(x.data, x.t, gather, freq, self.x_mean, feat, C, WcT, bsq, const, K, S)
+            inputs, step, gather, freq, feat, C, Wc, bsq, const, K, PT, Pmean, prior_s, V, S = k
+            inputs(x.data, x.t, gather, freq, self.x_mean, feat, C, Wc, bsq, const, K, S)
             np.exp(K, out=K)
             every, k = self.variance_every, self._step
             step(K, PT, Pmean, prior_s, V, S, every == 1 or k % every == 0, mean_out, var_out)

@@ -3,9 +3,9 @@
 A predictor (gpnft/gp/sparse.py) evaluates, per output j and for all outputs in one matrix,
 log k_j(Z_j, x) as a linear function of u = [x - x̄, (x - x̄)², 1] (2F + 1 values), then exp; the
 online GP (gpnft/gp/online.py) appends its Fourier arguments Ω z + β to the same matrix, then cos.
-``fill_inputs`` builds x from the StepInput block, then the log-kernels and the Fourier arguments (one
-BLAS product), for one input (the sparse predictor) or two (the online GP: the pending label's
-input, then step k's), as rows; the sparse predictor applies NumPy's exp, the online step the
+``inputs`` builds x from the StepInput block, then the sparse predictor's log-kernels (one BLAS
+product; the caller applies NumPy's exp); ``fill_inputs`` does it for the online GP's two inputs (the
+pending label's, then step k's) with its Fourier arguments, to which the online step applies the
 vectorised exp and cos of :mod:`gpnft.kernels.vecmath`.
 ``offline`` is the prior's mean and variance from the exp'd kernel values.
 """
@@ -45,9 +45,9 @@ def gather_plan(writer, n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def split_matrix(Wu: np.ndarray, n_out: int, m1: int, rows: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(WcT (F, R + D), bsq (n_out, F), const (R + D,)) of the predictors' (R + D, 2F + 1) matrix on
+    """(Wc (R + D, F), bsq (n_out, F), const (R + D,)) of the predictors' (R + D, 2F + 1) matrix on
     u = [c, c², 1]: its c² columns are the same for every inducing point of an output (−s_j²/2) and zero on
-    each output's y_mean row and on the Fourier rows, so log k = WcT^T c + bsq_j · c² (inducing rows) + const,
+    each output's y_mean row and on the Fourier rows, so log k = Wc c + bsq_j · c² (inducing rows) + const,
     with half the memory and arithmetic. Raises ValueError if Wu does not have that structure."""
     F = (Wu.shape[1] - 1) // 2
     sq = Wu[:, F : 2 * F]
@@ -60,7 +60,7 @@ def split_matrix(Wu: np.ndarray, n_out: int, m1: int, rows: int) -> tuple[np.nda
             raise ValueError("the c² columns differ within an output")
     if np.any(sq[rows:] != 0.0):
         raise ValueError("the Fourier rows have c² terms")
-    return np.ascontiguousarray(Wu[:, :F].T), bsq, np.ascontiguousarray(Wu[:, 2 * F])
+    return np.ascontiguousarray(Wu[:, :F]), bsq, np.ascontiguousarray(Wu[:, 2 * F])
 
 
 @device
@@ -110,9 +110,39 @@ def fill_inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S)
 
 
 @kernel
-def inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S):
-    """:func:`fill_inputs` for the sparse predictor (one input, no Fourier entries); the caller applies exp."""
-    fill_inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S)
+def inputs(data, t, gather, freq, x_mean, feat, C, Wc, bsq, const, out, S):
+    """The sparse predictor's input: step k's into feat (1, F), C (F, 1) = x - x̄, out (R, 1) = Wc C (one
+    BLAS product) + (bsq_j · c² + const) on the inducing rows of output j, + const on its y_mean row: the
+    log-kernels (the caller applies exp). The operations and their order are those of the NumPy path."""
+    step_input(data, t, gather, freq, x_mean, feat[0], C[:, 0], int(S[NAXES]))
+    np.dot(Wc, C, out)
+    m1 = int(S[M1])
+    F = feat.shape[1]
+    for j in range(bsq.shape[0]):
+        sq = 0.0
+        for f in range(F):
+            sq += bsq[j, f] * (C[f, 0] * C[f, 0])
+        base = j * m1
+        for m in range(m1 - 1):
+            out[base + m, 0] += sq + const[base + m]
+        out[base + m1 - 1, 0] += const[base + m1 - 1]
+
+
+@device
+def step_input(data, t, gather, freq, x_mean, feat, c, n):
+    """feat (F,): step k's raw input from the StepInput block ``data``; c (F,) = feat - x̄."""
+    for j in range(feat.shape[0]):
+        g = gather[j]
+        if g >= 0:
+            v = data[g]
+        elif g == T_CODE:
+            v = t
+        elif g == SIN_CODE:
+            v = math.sin(freq[j] * t)
+        else:
+            v = math.cos(freq[j] * t)
+        feat[j] = v
+        c[j] = v - x_mean[j]
 
 
 @device
@@ -152,10 +182,10 @@ def offline(k, PT, Pmean, prior_s, V, m1, n, variance):
 
 @kernel
 def sparse_step(K, PT, Pmean, prior_s, V, S, variance, mean_out, var_out):
-    """The sparse predictor's mean (n,) and variance (n,) at the input of K's row 0 (the variance kept
+    """The sparse predictor's mean (n,) and variance (n,) at the input of K (R, 1) (the variance kept
     from the last ``variance`` step otherwise)."""
     n = mean_out.shape[0]
-    offline(K[0], PT, Pmean, prior_s, V, int(S[M1]), n, variance)
+    offline(K.reshape(K.size), PT, Pmean, prior_s, V, int(S[M1]), n, variance)
     for j in range(n):
         mean_out[j] = V[MU_OFF, j]
         var_out[j] = V[V_OFF, j]
