@@ -65,38 +65,26 @@ def split_matrix(Wu: np.ndarray, n_out: int, m1: int, rows: int) -> tuple[np.nda
 
 @device
 def fill_inputs(data, t, gather, freq, x_mean, feat, C, WcT, bsq, const, out, S):
-    """Step k's input into the last row of feat (r, F), r = 1 or 2; with r = 2 and a label pending, row 0
-    becomes the label's input (step k-1's input, still in row 1, with its q'' slot set to q''_k). Row
-    i of C (r, F) is x - x̄ of input i; out (r, R + D): row i = WcT^T c + bsq_j · c² on the inducing
-    entries of output j + const (:func:`split_matrix`): entries :R the log-kernels, R: the Fourier
-    arguments (the caller applies exp and cos). A row without an input (no label pending) has c = 0."""
+    """The online GP's two inputs as rows of feat (2, F), C (2, F) = x - x̄ and out (2, R + D): row 1 step
+    k's; row 0, with a label pending, the label's (step k-1's input, still in row 1, with its q'' slot
+    set to q''_k), else c = 0. out = C WcT (one BLAS product for both) + const, + bsq_j · c² on the
+    inducing entries of output j (:func:`split_matrix`): entries :R the log-kernels, R: the Fourier
+    arguments (the caller applies exp and cos)."""
     n = int(S[NAXES])
     F = feat.shape[1]
-    last = feat.shape[0] - 1
-    label = last == 1 and S[PENDING] != 0.0
-    for j in range(F):
-        g = gather[j]
-        if label:
-            feat[0, j] = data[g] if 2 * n <= g < 3 * n else feat[1, j]
-        if g >= 0:
-            feat[last, j] = data[g]
-        elif g == T_CODE:
-            feat[last, j] = t
-        elif g == SIN_CODE:
-            feat[last, j] = math.sin(freq[j] * t)
-        else:
-            feat[last, j] = math.cos(freq[j] * t)
-    m1 = int(S[M1])
-    for r in range(last + 1):
-        c = C[r]
-        if r == last or label:
-            for f in range(F):
-                c[f] = feat[r, f] - x_mean[f]
-        else:
-            for f in range(F):
-                c[f] = 0.0
+    if S[PENDING] != 0.0:
+        for j in range(F):
+            g = gather[j]
+            v = data[g] if 2 * n <= g < 3 * n else feat[1, j]
+            feat[0, j] = v
+            C[0, j] = v - x_mean[j]
+    else:
+        for j in range(F):
+            C[0, j] = 0.0
+    step_input(data, t, gather, freq, x_mean, feat[1], C[1], n)
     np.dot(C, WcT, out)  # one BLAS product for both inputs (FMA and register blocking: faster than loops here)
-    for r in range(last + 1):
+    m1 = int(S[M1])
+    for r in range(2):
         c, o = C[r], out[r]
         for i in range(o.shape[0]):
             o[i] += const[i]
@@ -147,7 +135,7 @@ def step_input(data, t, gather, freq, x_mean, feat, c, n):
 
 @device
 def offline(k, PT, Pmean, prior_s, V, m1, n, variance):
-    """V[MU_OFF] (n,): the offline mean at an input whose kernel values (n (M+1),, exp'd) are k; with
+    """V[MU_OFF] (n,): the offline mean at an input whose kernel values (n (M+1),), exp'd, are k; with
     ``variance`` also V[V_OFF] (n,) = max(prior_s - |w|², 0), w = rows 1..M of P k. PT (n, M+1, M+1) is
     P transposed (row 0 of P: the mean with y_mean; rows 1..M: y_std R, R upper triangular
     (gpnft.gp.sparse.variance_factor), so column c of P is zero below row c + 1 and is not read), Pmean
