@@ -352,6 +352,46 @@ def test_compiled_online_step_equals_the_numpy_step_to_rounding(prior, every, la
     np.testing.assert_array_equal(fast.series(50)["/gp/online/size"][1], ref.series(50)["/gp/online/size"][1])
 
 
+def _feed_online(gps, rng, steps, k0=0):
+    """The same steps (inputs, H0, u, q'') into every GP of ``gps``; returns the predictions [(mu, var)]."""
+    x, outs = StepInput(2), []
+    for k in range(k0, k0 + steps):
+        x.q[:], x.qd[:] = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2)
+        x.qdd_last[:] = rng.normal(size=2)
+        x.t = 0.01 * k
+        step = []
+        for gp in gps:
+            mu, var = np.zeros(2), np.zeros(2)
+            gp.predict_step(x, mu, var)
+            step.append((mu, var))
+        outs.append(step)
+        x.H0[:] = [[2.0 + 0.1 * (k % 7), 0.3], [0.3, 1.0]]
+        u = rng.normal(size=2)
+        for gp in gps:
+            gp.after_step(x, u)
+    return outs
+
+
+@pytest.mark.parametrize("prior", [True, False])
+def test_compiled_online_step_from_an_adopted_posterior_equals_the_numpy_step(prior):
+    """After adopt_posterior the prior is W0 != 0, P0 != a^2 I (the step's other branch, W0 and P0 in its
+    packed constants): the next run's 40 steps agree with the NumPy path to rounding, and so do W and P."""
+    fast, ref = _online_pair(prior, ["qdd", "qd", "q", "t"], None, 1)
+    rng = np.random.default_rng(21)
+    _feed_online((fast, ref), rng, 30)
+    for gp, compiled in ((fast, True), (ref, False)):
+        gp.adopt_posterior()
+        with jit.disabled() if not compiled else _nothing():
+            gp.prepare(2)
+        assert not gp._plain and (gp._compiled is not None) == compiled
+    for (m1, v1), (m2, v2) in _feed_online((fast, ref), rng, 40, k0=30):
+        np.testing.assert_allclose(m1, m2, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(v1, v2, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(fast.W, ref.W, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(fast.P, ref.P, rtol=1e-10, atol=1e-13)
+    assert fast.labels == ref.labels == 39
+
+
 @pytest.mark.parametrize("every", [1, 3])
 def test_compiled_sparse_step_equals_the_numpy_step_to_rounding(every):
     from gpnft.gp.sparse import SparseGP
