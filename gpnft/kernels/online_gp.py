@@ -64,7 +64,7 @@ def remember(data, u, Hu, S):
 
 def pack(arrays) -> tuple[np.ndarray, list[np.ndarray]]:
     """One contiguous float64 buffer holding ``arrays`` one after another (C order), and views of it in
-    their shapes: :func:`predict` takes two such buffers instead of twenty arrays (a compiled call
+    their shapes: :func:`predict` takes three such buffers instead of twenty-five arrays (a compiled call
     costs about 50 ns per argument)."""
     sizes = [int(np.size(a)) for a in arrays]
     buf = np.zeros(sum(sizes))
@@ -86,9 +86,9 @@ def predict(data, t, ints, consts, work, state, variance, mean_out, var_out, ser
     ``state`` packs S (STATE_SIZE,), Hu (n, n + 1) (:func:`remember`), Wh^T (n, D) and Dh (D, D); ``work`` packs
     feat (2, F), C (2, F), out (2, E), V (WORK_ROWS, width), G (2, D), G0 (2, D), WF (2, n), WF0 (2, n),
     Phi (2, D);
-    ``ints`` is the gather plan (F,) then 2 R int64 of work memory. Row 0 of out is the label's input,
+    ``ints`` is the gather plan (F,) then R int64 of work memory. Row 0 of out is the label's input,
     row 1 step k's (:func:`gp_inputs.fill_inputs`): entries :R the offline kernel values, R: the features.
-    W = W0 + b Wh (D, n), P = P0 + alpha Dh (D, D, symmetric: its columns are read as rows), b and alpha
+    W = W0 + b Wh (D, n), P = P0 + alpha Dh (D, D, symmetric: its rows are its columns), b and alpha
     in S. One pass over Dh and Wh serves both inputs: with g = P' φ_L (P' the covariance after
     forgetting) and s = φ_L·g + noise², the update is W += g r^T / s, P -= g g^T / s, so at step k's
     input φ_C the new mean is φ_C·W' = φ_C·W + (φ_C·g) r / s and φ_C^T P φ_C = φ_C^T P' φ_C - (φ_C·g)² / s,
