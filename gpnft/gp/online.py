@@ -216,7 +216,7 @@ class OnlineGP:
         self._H = np.zeros((n, n), order="F")
         self._ub = np.zeros((n, 1), order="F")
         self._label = np.zeros(n)
-        self._V = np.zeros((kern.WORK_ROWS, max(n, D, rows // n + 1 if n else 1)))
+        self._V = np.zeros((kern.WORK_ROWS, max(n, rows // n + 1 if n else 1)))
         self._innov2 = self._V[kern.INNOV2, :n]  # the calibration term's running mean (n,)
         self._innov2[:] = self.calibration0
         self._sqrt_lam = math.sqrt(self.forgetting)

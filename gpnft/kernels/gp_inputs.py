@@ -23,9 +23,9 @@ ALPHA, B, LAM, SQRT_LAM, NOISE2, AMP2, PLAIN, CALIBRATE, PENDING, LABELS, RESCAL
 # the online step's packed arrays: F, outputs of the prior (n or 0), V's width, D
 FEATS, NOUT, WIDTH, FOURIER = range(14, 18)
 STATE_SIZE = 18
-# rows of the work array V (rows, max(n, D, M + 1))
-MU_OFF, V_OFF, G, ON, RES, INNOV2, MEAN_LAB, ACC, PHI = range(9)
-WORK_ROWS = 9
+# rows of the work array V (rows, max(n, M + 1))
+MU_OFF, V_OFF, RES, INNOV2, MEAN_LAB, ACC = range(6)
+WORK_ROWS = 6
 # codes of the gather array beyond an index into StepInput.data
 T_CODE, SIN_CODE, COS_CODE = -1, -2, -3
 

@@ -96,15 +96,20 @@ def _minimum(a, b):
 @device
 def tracking_errors(data, n, i):
     """(δ1, δ2) = (q_i - q_d,i, q'_i - q_d',i) from the StepInput block ``data`` of n axes."""
-    ref = 3 * n + n * n
+    ref = 3 * n + n * n  # [q, q', q''_{k-1}, H0 (n x n), q_d, q_d', q_d'', ...]
     return data[i] - data[ref + i], data[n + i] - data[ref + n + i]
+
+
+@device
+def reference_acceleration(data, n, i):
+    """q_d''_i from the StepInput block ``data`` of n axes (the layout of :func:`tracking_errors`)."""
+    return data[3 * n + n * n + 2 * n + i]
 
 
 @kernel
 def surface(data, C, W, s):
     """s (n,) and W (3, n) = [v without μ, sig^ρ4(...) part of the switching term, Δ2^-1] from ``data``."""
     n = s.shape[0]
-    ref = 3 * n + n * n
     for i in range(n):
         fast = C[FAST_POW, i]
         d1, d2 = tracking_errors(data, n, i)
@@ -129,7 +134,7 @@ def surface(data, C, W, s):
         w0 = _pw(a_s, C[RHO1, i], fast) * C[RHO5, i]
         w1 = _pw(a_s, C[RHO3, i], fast) * C[RHO6, i]
         s[i] = si
-        W[V, i] = w2 + data[ref + 2 * n + i]
+        W[V, i] = w2 + reference_acceleration(data, n, i)
         W[SWITCH, i] = _pw(w0 + w1, C[RHO4, i], fast) * _sign(si)
         W[INV_DELTA2, i] = inv
 

@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from .jit import device, kernel
-from .law25 import _maximum, _minimum, _pw, _sign, tracking_errors
+from .law25 import _maximum, _minimum, _pw, _sign, reference_acceleration, tracking_errors
 
 # rows of the constants array C (each (n,)): gains, exponents, limits and the observer's coefficients
 (K1, K2, GAMMA, ONE_M_GAMMA, TWO_M_GAMMA, INV_SIGMA, INV_RHO, XI, EPS, SIGMA_GAMMA, ULOW, UHIGH, FAST_POW,
@@ -27,14 +27,14 @@ ROWS = 17
 
 
 def constants(c, n: int, u_low: np.ndarray, u_high: np.ndarray, dt: float, fast_pow: bool) -> np.ndarray:
-    """C (ROWS, n) of an ESONTSMConfig ``c`` (the same Python floats the NumPy path computes)."""
-    w = c.observer_bandwidth
+    """C (ROWS, n) of an ESONTSMConfig ``c`` (the same Python floats the NumPy path computes): the
+    observer's rows (:func:`observer_constants`) and the law's."""
+    C = observer_constants(c.observer_bandwidth, dt, n, u_low, u_high)
     rows = {
         K1: c.K1, K2: c.K2, GAMMA: c.gamma, ONE_M_GAMMA: 1.0 - c.gamma, TWO_M_GAMMA: 2.0 - c.gamma,
         INV_SIGMA: 1.0 / c.sigma, INV_RHO: 1.0 / c.rho, XI: c.xi, EPS: c.eps, SIGMA_GAMMA: c.sigma / c.gamma,
-        ULOW: u_low, UHIGH: u_high, FAST_POW: float(fast_pow), W3: 3.0 * w, W3SQ: 3.0 * w * w, DTW3: dt * w**3, DT: dt,
+        FAST_POW: float(fast_pow),
     }  # fmt: skip
-    C = np.zeros((ROWS, n))
     for r, value in rows.items():
         C[r] = value
     return C
@@ -52,7 +52,6 @@ def observer_constants(bandwidth: float, dt: float, n: int, u_low: np.ndarray, u
 def command(data, C, mu, s, v):
     """s (n,) and v (n,) from the StepInput block ``data`` and the estimate mu (n,): u = -H0 v before the clip."""
     n = s.shape[0]
-    ref = 3 * n + n * n
     for i in range(n):
         fast = C[FAST_POW, i]
         d1, d2 = tracking_errors(data, n, i)
@@ -65,7 +64,7 @@ def command(data, C, mu, s, v):
             vi = vi + _sign(si) * C[XI, i]
         vi = vi * _pw(_maximum(a2, C[EPS, i]), C[ONE_M_GAMMA, i], fast)
         vi = vi + _pw(a2, C[TWO_M_GAMMA, i], fast) * sg
-        v[i] = ((vi * C[SIGMA_GAMMA, i]) + mu[i]) - data[ref + 2 * n + i]
+        v[i] = ((vi * C[SIGMA_GAMMA, i]) + mu[i]) - reference_acceleration(data, n, i)
 
 
 @kernel
