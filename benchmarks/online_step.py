@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
 import time
 
 import numpy as np
 
 import gpnft
 from gpnft.controllers.base import StepInput
+from gpnft.errors import GpnftError
 from gpnft.kernels import gp_inputs
 from gpnft.plants.scenario import load_scenario
 from gpnft.sim.loop import simulate
@@ -80,4 +82,10 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except GpnftError as exc:  # a bad scenario or model: one line, exit 2
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+    except KeyboardInterrupt:
+        raise SystemExit(130) from None

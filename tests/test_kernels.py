@@ -199,6 +199,25 @@ def test_closed_loop_runs_agree_to_rounding_with_numpys_own_pow(config, controll
         assert np.all(np.abs(A - B).max(axis=0) <= 1e-9 * scale), f
 
 
+@pytest.mark.parametrize("config", ["panda_servo", "arm_encoder"])
+def test_closed_loop_online_gp_agrees_with_its_numpy_path_on_other_robots(config):
+    """The online GP-NFTTSM (cold start: no model) for 1 s on a published-style 7-joint arm (servos
+    converted, gripper held) and on the arm with encoder quantisation: the compiled step and the NumPy
+    path agree to rounding along the whole run. (On ur5e_servo the cold-start loop amplifies round-off
+    to percent-level differences within 50 steps, with or without this round's kernels, so it is not
+    a check of the kernels.)"""
+    sc = load_scenario(config, ["gp.online=true"])
+    runs = []
+    for compiled in (True, False):
+        with jit.disabled() if not compiled else _nothing():
+            runs.append(simulate(sc, make_controller("gp-nfttsm", sc), duration=1.0, record_scene=False))
+    a, b = runs
+    assert a.status == b.status == "ok"
+    for f in ("q", "u", "mu", "var"):
+        A, B = getattr(a, f), getattr(b, f)
+        assert np.all(np.abs(A - B).max(axis=0) <= 1e-8 * (np.abs(B).max(axis=0) + 1e-300)), f
+
+
 @pytest.mark.parametrize("n", [1, 2, 7])
 @pytest.mark.parametrize("limits", [(-5.0, 5.0), (-np.inf, np.inf), (-1.0, 0.0)])
 def test_compiled_pid_equals_numpy_pid_bit_for_bit(n, limits):
