@@ -91,7 +91,9 @@ def test_shared_feature_posterior_equals_batch_bayesian_regression(model, prior)
     phi = features(gp, xq[None])[0]
     m0, v0 = gp.prior.predict(xq[None]) if prior else (np.zeros((1, 2)), np.zeros((1, 2)))
     np.testing.assert_allclose(preds[-1][0], m0[0] + phi @ W, rtol=1e-9, atol=1e-10)
-    np.testing.assert_allclose(preds[-1][1], v0[0] + phi @ P @ phi + s2 + gp._innov2, rtol=1e-9, atol=1e-12)
+    # in units of d per output: the offline model's y_std, or (cold start, no forgetting) the labels' RMS
+    unit2 = model.y_std**2 if prior else np.mean(Y**2, axis=0)
+    np.testing.assert_allclose(preds[-1][1], v0[0] + unit2 * (phi @ P @ phi + s2) + gp._innov2, rtol=1e-9, atol=1e-12)
 
 
 def test_forgetting_is_the_ou_relaxation_then_the_bayes_update(model):
@@ -195,3 +197,34 @@ def test_an_earlier_online_file_is_refused_in_one_line(tmp_path):
     np.savez(tmp_path / "old.npz", w=np.zeros((2, 3)), meta=np.array(json.dumps({"format": "gpnft-gp-online/1"})))
     with pytest.raises(DataError, match=r"old.npz: an online GP of an earlier gpnft \(gpnft-gp-online/1"):
         load_online(tmp_path / "old.npz")
+
+
+@pytest.mark.parametrize("prior", [True, False])
+def test_units_of_d_scale_the_online_variance_never_the_mean(model, prior):
+    """gp.online_units: the shared gain P phi / (phi^T P phi + noise^2) does not depend on a per-output unit,
+    so "output" and "physical" give the same means; the online part of the variance scales by unit^2
+    (the offline model's y_std^2, or in a cold start the labels' running mean square)."""
+    K, lam = 30, 0.95
+    raws, H, us, qdds = steps(K)
+    runs = {u: feed(online(model, forgetting=lam, prior=prior, units=u), raws, H, us, qdds) for u in ("output", "physical")}
+    X, Y = labelled(raws, H, us, qdds, K)
+    for k in range(1, K):
+        np.testing.assert_allclose(runs["output"][k][0], runs["physical"][k][0], rtol=1e-12, atol=1e-12)
+    gp = online(model, forgetting=lam, prior=prior, units="physical")
+    feed(gp, raws, H, us, qdds)
+    if prior:
+        unit2 = model.y_std**2
+    else:  # weight 1/k for the first labels, then at least 1 - lam
+        unit2 = np.ones(2)
+        for k, y in enumerate(Y, start=1):
+            unit2 = unit2 + (y**2 - unit2) * max(1 - lam, 1 / k)
+    xq = raws[K - 1].copy()
+    xq[:2] = qdds[K - 2]
+    v0 = gp.prior.predict(xq[None])[1][0] if prior else np.zeros(2)
+    online_part = runs["physical"][-1][1] - v0 - gp._innov2
+    np.testing.assert_allclose(runs["output"][-1][1] - v0 - gp._innov2, unit2 * online_part, rtol=1e-9)
+
+
+def test_online_units_are_checked():
+    with pytest.raises(DataError, match=r"^<memory>: gp.online_units must be one of output, physical, got 'si'$"):
+        OnlineGP(None, *LAYOUT, units="si")

@@ -274,8 +274,11 @@ class GPConfig:
     forgetting: float = 0.999  # per step, in (0, 1]: weights relax towards the prior by this factor
     # random Fourier features of the online residual
     budget: int = field(default=64, metadata=_check(within(1, 4096, lo_open=False)))
-    online_signal_std: float = field(default=1.0, metadata=_check(positive))  # of the online residual, units of d
-    online_noise_std: float = field(default=1.0e-2, metadata=_check(positive))  # label noise online, units of d
+    # the online part's prior std and label noise, counted per output in gp.online_units of d: "output" = the
+    # offline model's std of d_j (its y_std; a cold start: the labels' running RMS), "physical" = 1 (rad/s^2, m/s^2)
+    online_signal_std: float = field(default=1.0, metadata=_check(positive))
+    online_noise_std: float = field(default=1.0e-2, metadata=_check(positive))
+    online_units: Literal["output", "physical"] = "output"
     online_length_scale: float | None = field(default=None, metadata=_check(positive))  # standardised; None: model's
     cold_length_scale: Vec | None = field(default=None, metadata={"per_axis": False, "check": positive})  # SI units
     seed: int = field(default=0, metadata=_check(within(0, MAX_SEED, lo_open=False)))  # random Fourier features

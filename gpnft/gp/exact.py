@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import json
 import time
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,7 +29,8 @@ from .checks import check_hyperparameters, check_meta, short_repr
 from .dataset import Dataset
 from .features import FeatureWriter, feature_names
 from .io import FORMAT, SCALING_AND_KERNEL_NDIM, first_line, load_npz, scaling_and_kernel_arrays
-from .kernels import bound_name, kernel_params, pivoted_cholesky_points, rbf, sklearn_kernel
+from .kernels import pivoted_cholesky_points, rbf
+from .multistart import StartResult, best_index, log_evidence, optimise_start, start_points, summary
 
 SKLEARN_JITTER = 1e-10  # GaussianProcessRegressor's default alpha, added to the training diagonal
 
@@ -204,27 +204,10 @@ def hyper_subset(Xn: np.ndarray, fit: np.ndarray, k: int, rule: str, rng: np.ran
     raise GpnftError(f"fit_subset must be one of {', '.join(FIT_SUBSETS)}, got {rule!r}")
 
 
-def _optimise_output(task) -> tuple:
-    """Maximum-likelihood hyperparameters of one output (one BLAS thread); wall and CPU seconds of this process."""
-    from sklearn.exceptions import ConvergenceWarning
-    from threadpoolctl import threadpool_limits
-
-    from .likelihood import fast_regressor_class
-
-    X, y, ard, noise_floor, restarts, random_state, start = task
-    t0, c0 = time.perf_counter(), time.process_time()
-    F = X.shape[1]
-    kernel = sklearn_kernel(F, ard, noise_floor, start)
-    # scikit-learn's regressor and optimiser; the likelihood it evaluates computed without the (N, N, P) tensor
-    gpr = fast_regressor_class()(kernel=kernel, n_restarts_optimizer=restarts, random_state=random_state, normalize_y=False)
-    with warnings.catch_warnings(record=True) as caught, threadpool_limits(1):
-        # one BLAS thread: at a few hundred points, threads cost more than they give on shared cores
-        warnings.simplefilter("always", ConvergenceWarning)
-        gpr.fit(X, y)
-    at_bounds = sorted({bound_name(str(w.message)) for w in caught if issubclass(w.category, ConvergenceWarning)})
-    c, ls, w = kernel_params(gpr.kernel_, F)
-    lml = float(gpr.log_marginal_likelihood_value_)
-    return c, ls, w, lml, at_bounds, time.perf_counter() - t0, time.process_time() - c0
+def _optimise_output(task) -> StartResult:
+    """One start of one output's maximum-likelihood fit (:func:`gpnft.gp.multistart.optimise_start`)."""
+    X, y, ard, noise_floor, start = task
+    return optimise_start(X, y, ard, noise_floor, start)
 
 
 def _optimise_all(tasks: list, jobs: int | None):
@@ -362,15 +345,30 @@ def train_gp(
     outputs, scores = [], []
     t_all = time.perf_counter()
     seeds = [int(rng.integers(2**31)) for _ in meta["axes"]]  # drawn in order: the same for any ``jobs``
-    starts = [(o["constant"], o["length_scale"], o["noise"]) for o in warm_start] if warm_start else [None] * len(meta["axes"])
-    if len(starts) != len(meta["axes"]) or any(s is not None and len(s[1]) != F for s in starts):
+    primaries = [(o["constant"], o["length_scale"], o["noise"]) for o in warm_start] if warm_start else [None] * len(meta["axes"])
+    if len(primaries) != len(meta["axes"]) or any(s is not None and len(s[1]) != F for s in primaries):
         raise GpnftError(f"warm_start: expected {len(meta['axes'])} outputs of {F} length-scales each")
-    tasks = [(Xn[hyper], Yn[hyper, j], ard, noise_floor, restarts, seeds[j], starts[j]) for j in range(len(meta["axes"]))]
+    starts = [start_points(Xn[hyper], restarts, seeds[j], primaries[j]) for j in range(len(meta["axes"]))]
+    # one task per start of each output (outputs x starts spread over the processes); regrouped per output below
+    tasks = [(Xn[hyper], Yn[hyper, j], ard, noise_floor, s) for j in range(len(meta["axes"])) for s in starts[j]]
     fits = _optimise_all(tasks, jobs)
     for j, axis in enumerate(meta["axes"]):
-        c, ls, w, lml, at_bounds, wall_s, cpu_s = next(fits)
+        tried = [next(fits) for _ in starts[j]]
+        if len(tried) == 1:
+            ranked_on, evidence = len(hyper), [tried[0].log_marginal_likelihood]
+        else:  # the optima of the subset ranked on every fitting point (gpnft/gp/multistart.py)
+            ranked_on = len(fit)
+            evidence = [log_evidence(Xn[fit], Yn[fit, j], r, SKLEARN_JITTER) for r in tried]
+        best = tried[best_index(evidence)]
+        c, ls, w, lml, at_bounds = best.constant, best.length_scale, best.noise, best.log_marginal_likelihood, best.at_bounds
+        wall_s, cpu_s = sum(r.wall_s for r in tried), sum(r.cpu_s for r in tried)
         score = {"axis": axis, "fit_s": wall_s, "fit_cpu_s": cpu_s}
         score["hyper_points"] = int(len(hyper))
+        score["starts"] = [
+            {"start": r.label, "log_ml": r.log_marginal_likelihood, "log_ml_all_fit_points": e}
+            for r, e in zip(tried, evidence, strict=True)
+        ]
+        score["best_start"] = best.label
         if n_test:
             out_j = OutputGP(constant=c, length_scale=ls, noise=w)
             part = GPModel(X[fit], Y[fit, j : j + 1], x_mean, x_std, y_mean[j : j + 1], y_std[j : j + 1], [out_j])
@@ -398,6 +396,9 @@ def train_gp(
             )
             score["at_bounds"] = at_bounds
         subset = f" on {len(hyper)} of {len(fit)} points" if len(hyper) < len(fit) else ""
+        starts_line = summary(tried, evidence, ranked_on)
+        if starts_line:
+            line += f"\n      {starts_line}"
         log(line + f" [{score['fit_s']:.1f} s wall, {score['fit_cpu_s']:.1f} s CPU{subset}]")
     cpu_all = sum(s["fit_cpu_s"] for s in scores)
     log(f"  hyperparameters of {len(scores)} outputs: {time.perf_counter() - t_all:.1f} s wall, {cpu_all:.1f} s CPU in total")

@@ -13,12 +13,20 @@ Model, per output j (physical units of d)::
   length-scales of output j): the implied kernel of the online part is the mean of the
   outputs' kernels. ``gp.online_length_scale`` sets one length-scale for every input instead;
   a cold start uses raw SI inputs and ``gp.cold_length_scale``.
-* w_j ~ N(0, a^2 I) with a^2 = 2 s^2 / D, s = ``gp.online_signal_std`` (prior variance of the
-  online part s^2 at every input); one covariance P (D, D), weights W (D, n).
-* e: label noise ``gp.online_noise_std``^2 (the labels are exact simulation quantities; this
+* w_j ~ N(0, u_j^2 a^2 I) with a^2 = 2 s^2 / D, s = ``gp.online_signal_std`` (prior variance of the
+  online part (u_j s)^2 at every input); one covariance P (D, D) in units of u_j^2, weights W (D, n).
+* e: label noise (u_j ``gp.online_noise_std``)^2 (the labels are exact simulation quantities; this
   is a floor that keeps the filter well conditioned).
+* u_j, the unit of d_j that s and the noise are counted in (``gp.online_units``): ``output`` (the
+  default) = the offline model's standard deviation of d_j (its y_std), or in a cold start the
+  running RMS of the labels (weight 1/k, at least 1 - lam; 1 before the first label); ``physical``
+  = 1 for every output (rad/s², m/s²). d's scale differs 1000x between the joints of one arm, so one
+  number in physical units is wrong for most of them. Because every output shares phi, P and the
+  ratio s / noise, the gain P phi / (phi^T P phi + noise^2) is the same in any units: u_j changes the
+  predictive variance (and so the switching gain), never the mean; it can therefore be learnt from
+  the labels during the run without disturbing the filter.
 
-Predictive variance: v_j(x) + phi^T P phi + noise^2 + r_j, r_j the running mean (weight 1 - lam)
+Predictive variance: v_j(x) + u_j^2 (phi^T P phi + noise^2) + r_j, r_j the running mean (weight 1 - lam)
 of the squared error of the model's own prediction of each new label (calibration: d moves
 between the step a label comes from and the step that is predicted). ``variance_every`` = k
 recomputes the offline part v_j every k steps and holds it in between (the online part is
@@ -90,6 +98,7 @@ class OnlineGP:
         seed: int = 0,
         capacity: int = 0,
         source: str = "<memory>",
+        units: str = "output",
     ):
         n = len(axes)
         F = len(feature_names(features, axes, phase_periods))
@@ -97,6 +106,13 @@ class OnlineGP:
         self.features, self.axes, self.phase_periods = list(features), list(axes), phase_periods
         self.forgetting, self.signal_std, self.noise_std = float(forgetting), float(signal_std), float(noise_std)
         self.seed = int(seed)
+        if units not in ONLINE_UNITS:
+            raise DataError(f"{source}: gp.online_units must be one of {', '.join(ONLINE_UNITS)}, got {units!r}")
+        self.units = units
+        # the unit of d per output that signal_std and noise_std are counted in: the offline model's y_std
+        # (with a prior), learnt from the labels (cold start), or 1 (physical units); see the module docstring
+        self.unit_from_labels = units == "output" and prior is None
+        self.unit = np.asarray(prior.y_std, float).copy() if units == "output" and prior is not None else np.ones(n)
         self.variance_every = 1
         self.calibrate = True
         self.calibration0 = np.zeros(n)
@@ -219,6 +235,8 @@ class OnlineGP:
         self._V = np.zeros((kern.WORK_ROWS, max(n, rows // n + 1 if n else 1)))
         self._innov2 = self._V[kern.INNOV2, :n]  # the calibration term's running mean (n,)
         self._innov2[:] = self.calibration0
+        self._unit2 = self._V[kern.UNIT2, :n]  # the squared unit of d per output (learnt from labels in a cold start)
+        self._unit2[:] = self.unit**2
         self._sqrt_lam = math.sqrt(self.forgetting)
         self._noise2 = self.noise_std**2
         self._pending = False
@@ -244,6 +262,7 @@ class OnlineGP:
         S[kern.LAM], S[kern.SQRT_LAM], S[kern.NOISE2], S[kern.AMP2] = self.forgetting, self._sqrt_lam, self._noise2, self.amp2
         S[kern.PLAIN], S[kern.CALIBRATE], S[kern.RESCALE] = float(self._plain), float(self.calibrate), RESCALE_BELOW
         S[kern.ROWS], S[kern.NAXES] = rows, n
+        S[kern.UNIT_FROM_LABELS] = float(self.unit_from_labels)
         p = self.prior
         if p is not None:
             S[kern.M1] = p.M + 1
@@ -265,6 +284,7 @@ class OnlineGP:
         views[3][...] = self._V  # the work rows (calibration state) live in the packed buffer from now on
         self._V = views[3]
         self._innov2 = self._V[kern.INNOV2, :n]
+        self._unit2 = self._V[kern.UNIT2, :n]
         # the state too: S, [H0 | u] of the pending label, W - W0 and P - P0 (views keep their Python names)
         state, (self._S, Hu, WhT, Dh) = online_gp.pack((S, np.zeros((n, n + 1)), self._Wh.T, self._Dh))
         self._Wh, self._Dh = WhT.T, Dh
@@ -343,7 +363,8 @@ class OnlineGP:
 
     def _predict(self, mean_out: np.ndarray, var_out: np.ndarray) -> None:
         q = self._gain(mean_out)
-        np.add(self._v_off, q + self._noise2, out=var_out)
+        np.multiply(self._unit2, q + self._noise2, out=var_out)
+        var_out += self._v_off
         if self.calibrate:
             var_out += self._innov2
 
@@ -353,6 +374,9 @@ class OnlineGP:
         dposv(self._H, self._ub, lower=0, overwrite_a=1, overwrite_b=1)
         res = self._res
         np.subtract(x.qdd_last, self._ub[:, 0], out=res)
+        if self.unit_from_labels:  # running mean square of the labels (weight 1/k, at least 1 - lam)
+            w_unit = max(1.0 - self.forgetting, 1.0 / (self.labels + 1.0))
+            self._unit2 += (res * res - self._unit2) * w_unit
         # forgetting: W - W0 and P - P0 scale by sqrt(lam) and lam (two floats)
         lam = self.forgetting
         self._alpha *= lam
@@ -395,8 +419,10 @@ class OnlineGP:
         Z = (Xq - self.x_mean) / self.x_std
         Phi = np.cos(Z @ self.Omega.T + self.beta)
         mean = Phi @ self.W
-        var = np.einsum("id,de,ie->i", Phi, self.P, Phi)[:, None] + self.noise_std**2
-        var = var + (self._innov2 if getattr(self, "_buffers_ready", False) else self.calibration0)[None, :]
+        ready = getattr(self, "_buffers_ready", False)
+        unit2 = self._unit2 if ready else self.unit**2
+        var = (np.einsum("id,de,ie->i", Phi, self.P, Phi)[:, None] + self.noise_std**2) * unit2[None, :]
+        var = var + (self._innov2 if ready else self.calibration0)[None, :]
         if self.prior is not None:
             m0, v0 = self.prior.predict(Xq)
             mean, var = mean + m0, var + v0
@@ -407,6 +433,7 @@ class OnlineGP:
         self.W0, self.P0 = self.W, self.P
         if getattr(self, "_buffers_ready", False):
             self.calibration0 = self._innov2.copy()
+            self.unit = np.sqrt(self._unit2)
         self.reset_state()
 
     # ---- records
@@ -429,11 +456,14 @@ class OnlineGP:
             "forgetting": self.forgetting,
             "signal_std": self.signal_std,
             "noise_std": self.noise_std,
+            "units": self.units,
+            "unit": [float(v) for v in (np.sqrt(self._unit2) if getattr(self, "_buffers_ready", False) else self.unit)],
             "seed": self.seed,
             "labels_used": int(self.labels),
         }
 
 
+ONLINE_UNITS = ("output", "physical")
 ONLINE_FORMAT = "gpnft-gp-online/2"
 OLD_ONLINE_FORMATS = ("gpnft-gp-online/1",)
 _ONLINE_NDIM = {"Omega": 2, "beta": 1, "x_mean": 1, "x_std": 1, "length_scale": 2, "W": 2, "P": 2, "calibration": 1}
@@ -444,7 +474,9 @@ def save_online(model: OnlineGP, path: str | Path) -> Path:
     from ..files import json_default, write_npz
 
     arrays = {k: getattr(model, k) for k in ("Omega", "beta", "x_mean", "x_std", "length_scale", "W", "P")}
-    arrays["calibration"] = model._innov2 if getattr(model, "_buffers_ready", False) else model.calibration0
+    ready = getattr(model, "_buffers_ready", False)
+    arrays["calibration"] = model._innov2 if ready else model.calibration0
+    arrays["unit"] = np.sqrt(model._unit2) if ready else model.unit
     if model.prior is not None:
         arrays.update({f"prior_{k}": v for k, v in model.prior.arrays().items()})
     meta = {
@@ -454,6 +486,7 @@ def save_online(model: OnlineGP, path: str | Path) -> Path:
         "forgetting": model.forgetting,
         "signal_std": model.signal_std,
         "noise_std": model.noise_std,
+        "units": model.units,
         "seed": model.seed,
         "labels_used": int(model.labels),
         "prior_meta": model.prior.meta if model.prior is not None else None,
@@ -493,6 +526,7 @@ def load_online(path: str | Path) -> OnlineGP:
             noise_std=float(meta["noise_std"]),
             seed=int(meta["seed"]),
             source=str(path),
+            units=str(meta.get("units", "physical")),  # files before per-output units: physical units of d
         )
     except (KeyError, TypeError, ValueError) as exc:
         raise DataError(f"{path}: online model metadata is incomplete ({exc})") from None
@@ -506,6 +540,11 @@ def load_online(path: str | Path) -> OnlineGP:
         setattr(model, k, a[k].copy())
     model.W0, model.P0 = a["W"].copy(), a["P"].copy()
     model.calibration0 = a["calibration"].copy()
+    if "unit" in a:
+        if a["unit"].shape != (n,) or not np.all(np.isfinite(a["unit"])) or np.any(a["unit"] < 0):
+            raise DataError(f"{path}: array 'unit' must hold {n} finite non-negative numbers")
+        model.unit = a["unit"].copy()
+    model.unit_from_labels = False  # a saved state's unit is its prior's (the next run starts from what this one learnt)
     model.reset_state()
     model.labels = int(meta.get("labels_used", 0))
     return model

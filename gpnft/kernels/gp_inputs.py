@@ -22,10 +22,12 @@ from .jit import device, kernel
 ALPHA, B, LAM, SQRT_LAM, NOISE2, AMP2, PLAIN, CALIBRATE, PENDING, LABELS, RESCALE, ROWS, M1, NAXES = range(14)
 # the online step's packed arrays: F, outputs of the prior (n or 0), V's width, D
 FEATS, NOUT, WIDTH, FOURIER = range(14, 18)
-STATE_SIZE = 18
-# rows of the work array V (rows, max(n, M + 1))
-MU_OFF, V_OFF, RES, INNOV2, MEAN_LAB, ACC = range(6)
-WORK_ROWS = 6
+# the online GP's units of d per output: 1.0 = learnt from the labels (a cold start), 0.0 = fixed (UNIT2 below)
+UNIT_FROM_LABELS = 18
+STATE_SIZE = 19
+# rows of the work array V (rows, max(n, M + 1)); UNIT2: the online GP's squared unit of d per output
+MU_OFF, V_OFF, RES, INNOV2, MEAN_LAB, ACC, UNIT2 = range(7)
+WORK_ROWS = 7
 # codes of the gather array beyond an index into StepInput.data
 T_CODE, SIN_CODE, COS_CODE = -1, -2, -3
 

@@ -40,6 +40,8 @@ from .gp_inputs import (  # noqa: I001
     ROWS,
     SQRT_LAM,
     STATE_SIZE,
+    UNIT2,
+    UNIT_FROM_LABELS,
     V_OFF,
     WIDTH,
     WORK_ROWS,
@@ -183,6 +185,10 @@ def predict(data, t, ints, consts, work, state, variance, mean_out, var_out, ser
         cw = 1.0 / (s * b)
         cp = -1.0 / (s * alpha)
         WhT = Wh.T  # (n, D), C order: rows contiguous
+        if S[UNIT_FROM_LABELS] != 0.0:  # running mean square of the labels (weight 1/k, at least 1 - lam)
+            w_unit = max(1.0 - lam, 1.0 / (S[LABELS] + 1.0))
+            for j in range(n):
+                V[UNIT2, j] += (V[RES, j] * V[RES, j] - V[UNIT2, j]) * w_unit
         for j in range(n):
             r = V[RES, j] - (V[MEAN_LAB, j] + WF[0, j])
             V[RES, j] = r
@@ -202,7 +208,7 @@ def predict(data, t, ints, consts, work, state, variance, mean_out, var_out, ser
         _fold(Wh, S, B)
     for i in range(n):
         mean_out[i] = V[MU_OFF, i] + WF[1, i]
-        v = V[V_OFF, i] + (q_c + S[NOISE2])
+        v = V[V_OFF, i] + V[UNIT2, i] * (q_c + S[NOISE2])
         if S[CALIBRATE] != 0.0:
             v += V[INNOV2, i]
         var_out[i] = v
