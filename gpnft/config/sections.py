@@ -135,10 +135,12 @@ class PlantConfig:
     payload_mass: str | None = None
     # kind: mjcf only (docs/your-own-robot.md): the controlled joints (default: every hinge/slide driven
     # by its own actuator), the values the others are held at (default: keyframe 'home', else qpos0),
-    # and whether servos become torque motors ("torque") or are refused ("refuse")
+    # whether servos become torque motors ("torque") or are refused ("refuse"), and whether a free joint
+    # at the root (a floating or mobile base) is welded to the world at its keyframe pose ("fixed") or refused
     joints: list[str] | None = None
     hold: dict = field(default_factory=dict)
     servos: Literal["torque", "refuse"] = "torque"
+    base: Literal["fixed", "refuse"] = "refuse"
 
 
 @dataclass(frozen=True)

@@ -218,7 +218,9 @@ def prepare_raw(data: dict, source: str) -> tuple[dict, ModelInfo]:
     model = plant.get("model")
     if not isinstance(model, str) or not model:
         raise ConfigError(source, "plant.model", "expected the path of an MJCF file (or a packaged model name)")
-    options = ModelOptions.of(plant.get("joints"), plant.get("hold", {}), plant.get("servos", "torque"), source)
+    options = ModelOptions.of(
+        plant.get("joints"), plant.get("hold", {}), plant.get("servos", "torque"), source, plant.get("base", "refuse")
+    )
     info = inspect_model(resolve_model(model, source), options, source)
     out = copy.deepcopy(data)
     if "axes" not in out:
@@ -244,8 +246,8 @@ def scenario_task(sc: Scenario, t: np.ndarray | None = None) -> TaskSolution:
 
 
 def model_options(sc: Scenario) -> ModelOptions:
-    """The scenario's ``plant.joints``, ``plant.hold`` and ``plant.servos``."""
-    return ModelOptions.of(sc.plant.joints, sc.plant.hold, sc.plant.servos, sc.source)
+    """The scenario's ``plant.joints``, ``plant.hold``, ``plant.servos`` and ``plant.base``."""
+    return ModelOptions.of(sc.plant.joints, sc.plant.hold, sc.plant.servos, sc.source, sc.plant.base)
 
 
 def check_scenario_ranges(sc: Scenario, info: ModelInfo) -> None:

@@ -18,14 +18,15 @@ _HINGE_SLIDE = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLID
 
 @dataclass(frozen=True)
 class ModelOptions:
-    """``plant.joints``, ``plant.hold`` and ``plant.servos`` of an mjcf scenario (hashable)."""
+    """``plant.joints``, ``plant.hold``, ``plant.servos`` and ``plant.base`` of an mjcf scenario (hashable)."""
 
     joints: tuple[str, ...] | None = None
     hold: tuple[tuple[str, float], ...] = ()
     servos: str = "torque"  # "torque": servos become torque motors; "refuse": a servo is an error
+    base: str = "refuse"  # "fixed": a free root joint is welded to the world at its held pose; "refuse": an error
 
     @classmethod
-    def of(cls, joints, hold, servos, source: str = "<memory>") -> ModelOptions:
+    def of(cls, joints, hold, servos, source: str = "<memory>", base: str = "refuse") -> ModelOptions:
         """From the raw or typed plant fields; one-line :class:`ConfigError` for a wrong type."""
         if joints is not None and (not isinstance(joints, list) or not all(isinstance(j, str) for j in joints)):
             raise ConfigError(source, "plant.joints", "expected a list of joint names")
@@ -36,7 +37,10 @@ class ModelOptions:
                 raise ConfigError(source, f"plant.hold.{name}", f"expected a number (rad or m), got {value!r}")
         if servos not in ("torque", "refuse"):
             raise ConfigError(source, "plant.servos", f"got {servos!r}, allowed: 'torque', 'refuse'")
-        return cls(None if joints is None else tuple(joints), tuple((str(k), float(v)) for k, v in hold.items()), servos)
+        if base not in ("fixed", "refuse"):
+            raise ConfigError(source, "plant.base", f"got {base!r}, allowed: 'fixed', 'refuse'")
+        held = tuple((str(k), float(v)) for k, v in hold.items())
+        return cls(None if joints is None else tuple(joints), held, servos, base)
 
 
 @dataclass(frozen=True)
@@ -69,7 +73,7 @@ def prepare(spec: mujoco.MjSpec, path: str | Path, options: ModelOptions, source
     """Select, hold and convert in place on ``spec`` (parsed from ``path``); the held values come from
     the keyframe 'home' (else qpos0), overridden by ``options.hold``."""
     m = compile_model(spec, path)
-    controlled = select_joints(m, path, None if options.joints is None else list(options.joints))
+    controlled = select_joints(m, path, None if options.joints is None else list(options.joints), base=options.base)
     key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home")
     qpos = (m.key_qpos[key] if key >= 0 else m.qpos0).copy()
     for name, value in options.hold:
