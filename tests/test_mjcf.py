@@ -204,11 +204,13 @@ REFUSALS = [
     (
         dict(
             joint2=HINGE2,
-            actuators="",
-            extra='<worldbody><body name="float"><freejoint name="base"/><geom size="0.1"/></body></worldbody>',
+            actuators='<motor name="m3" joint="j3"/>',
+            extra='<worldbody><body name="float"><freejoint name="base"/><geom size="0.1"/>'
+            '<body name="b3"><joint name="j3" axis="0 1 0"/><geom size="0.05"/></body></body></worldbody>',
         ),
         {},
-        "joint 'base': free joints (a floating base or a loose body) are not supported; fix the base",
+        "joint 'base': free joints (a floating base or a loose body) are not supported; "
+        "plant.base: fixed welds a free root body to the world at its keyframe pose",
     ),
     (
         dict(joint2=HINGE2, actuators=""),
@@ -246,7 +248,8 @@ REFUSALS = [
             extra='<equality><joint name="lock" joint1="j1" joint2="j2"/></equality>',
         ),
         {},
-        "equality 'lock': equality constraints are not supported (the controlled joints must be independent)",
+        "equality 'lock': a joint constraint that couples controlled joints 'j1', 'j2'; only constraints within held "
+        "parts are removed (hold the joints it ties, or delete it)",
     ),
 ]
 
