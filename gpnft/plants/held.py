@@ -14,6 +14,7 @@ Free joints (a floating base, a loose object) are refused: a fixed base is the s
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -245,8 +246,55 @@ def _names(m: mujoco.MjModel, joints: list[int]) -> str:
     return f"controlled joint{s} " + ", ".join(label(m, _J, j) for j in joints)
 
 
+_CNSTR_EQ = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+CLOSE_TOL = 1e-10  # m (rad): a constraint residual below this is closed
+
+
+def _touches(m: mujoco.MjModel, e: int, tree: _Tree) -> bool:
+    """A removed equality that ties something left out or a mocap body: nothing to close."""
+    if int(m.eq_type[e]) not in (int(mujoco.mjtEq.mjEQ_CONNECT), int(mujoco.mjtEq.mjEQ_WELD)):
+        return False
+    return any(b in tree.dropped or b in tree.mocap for b in _eq_bodies(m, e))
+
+
+def _close_linkages(m: mujoco.MjModel, qpos: np.ndarray, movable: list[int], eqs: list[int]) -> tuple[np.ndarray, float, int]:
+    """qpos with the ``movable`` joints moved so the equalities ``eqs`` hold; the largest residual left
+    (m or rad) and the equality it is on."""
+    if not eqs:
+        return qpos, 0.0, -1
+    mm = copy.copy(m)
+    mm.opt.jacobian = int(mujoco.mjtJacobian.mjJAC_DENSE)
+    mm.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    d = mujoco.MjData(mm)
+    qadr = np.array([int(m.jnt_qposadr[j]) for j in movable], dtype=int)
+    dadr = np.array([int(m.jnt_dofadr[j]) for j in movable], dtype=int)
+    wanted = set(eqs)
+    q = qpos.copy()
+    gap, worst = 0.0, -1
+    for _ in range(50):
+        d.qpos[:] = q
+        mujoco.mj_forward(mm, d)
+        rows = [i for i in range(d.nefc) if int(d.efc_type[i]) == _CNSTR_EQ and int(d.efc_id[i]) in wanted]
+        r = np.array(d.efc_pos[rows])
+        gap = float(np.max(np.abs(r))) if r.size else 0.0
+        worst = int(d.efc_id[rows[int(np.argmax(np.abs(r)))]]) if r.size else -1
+        if gap <= CLOSE_TOL * 1e-3 or not movable:
+            break
+        J = np.asarray(d.efc_J[: d.nefc * mm.nv]).reshape(d.nefc, mm.nv)[np.ix_(rows, dadr)]
+        step = np.linalg.lstsq(J, -r, rcond=None)[0]
+        q[qadr] += step
+        if float(np.max(np.abs(step))) < 1e-15:
+            break
+    return q, gap, worst
+
+
 def hold_joints(
-    spec: mujoco.MjSpec, m: mujoco.MjModel, path: str | Path, controlled: list[str], qpos: np.ndarray
+    spec: mujoco.MjSpec,
+    m: mujoco.MjModel,
+    path: str | Path,
+    controlled: list[str],
+    qpos: np.ndarray,
+    pinned: tuple[str, ...] = (),
 ) -> Held:
     """Delete every joint of ``spec`` (compiled as ``m``) not in ``controlled``, held at ``qpos`` (m.nq,).
 
@@ -255,8 +303,13 @@ def hold_joints(
     ``qpos``). Bodies outside the arm's trees with joints (a scene's loose objects) are left out with
     what names them; constraints and tendons that only tie parts holding makes rigid go; one that
     couples a controlled joint is refused. Keyframes keep their controlled entries.
+
+    A linkage the removed constraints close (a four-bar gripper) that ``qpos`` leaves open is closed
+    first: the held hinges and slides not in ``pinned`` (the joints ``plant.hold`` sets) are moved, by
+    Gauss-Newton on MuJoCo's constraint residuals, to the nearest pose that satisfies them, so the held
+    parts sit where the full model puts them.
     """
-    qpos = np.asarray(qpos, dtype=float)
+    qpos = np.array(qpos, dtype=float)
     keep = {mujoco.mj_name2id(m, _J, n) for n in controlled}
     tree = _Tree(m, keep)
     dropped_joints = {j for j in range(m.njnt) if int(m.jnt_bodyid[j]) in tree.dropped}
@@ -301,7 +354,8 @@ def hold_joints(
             actuators.add(a)
         if trn == int(mujoco.mjtTrn.mjTRN_BODY) and target in tree.dropped:
             actuators.add(a)
-        if trn in (int(mujoco.mjtTrn.mjTRN_SITE), int(mujoco.mjtTrn.mjTRN_SLIDERCRANK)) and int(m.site_bodyid[target]) in tree.dropped:
+        on_site = trn in (int(mujoco.mjtTrn.mjTRN_SITE), int(mujoco.mjtTrn.mjTRN_SLIDERCRANK))
+        if on_site and int(m.site_bodyid[target]) in tree.dropped:
             actuators.add(a)
     equalities = set()
     for e in range(m.neq):
@@ -336,9 +390,8 @@ def hold_joints(
             if tree.rigid[b1] == tree.rigid[b2]:
                 equalities.add(e)
                 noted.add(("equality", e))
-                notes.append(
-                    f"{what} removed: a {kind} between bodies {label(m, _B, b1)} and {label(m, _B, b2)}, rigid together once the joints are held"
-                )
+                pair = f"bodies {label(m, _B, b1)} and {label(m, _B, b2)}"
+                notes.append(f"{what} removed: a {kind} between {pair}, rigid together once the joints are held")
                 continue
             touched = tree.controlled_between([b1, b2])
         else:
@@ -353,6 +406,14 @@ def hold_joints(
             what,
             f"a {_EQ_KIND[et]} constraint that couples {_names(m, touched)}; only constraints within held parts "
             "are removed (hold the joints it ties, or delete it)",
+        )
+    closing = [e for e in sorted(equalities) if m.eq_active0[e] and not _touches(m, e, tree)]
+    movable = [j for j in held_ids if int(m.jnt_type[j]) in (_HINGE, _SLIDE) and mujoco.mj_id2name(m, _J, j) not in pinned]
+    qpos, gap, worst = _close_linkages(m, qpos, movable, closing)
+    if gap > CLOSE_TOL:
+        notes.append(
+            f"warning: equality {label(m, _EQ, worst)} stays violated by {gap:.3g} (m or rad) at the held values: "
+            "plant.hold asks for a pose the closed linkage cannot take"
         )
     sensors = set()
     gone = {
@@ -371,7 +432,7 @@ def hold_joints(
         if int(m.sensor_refid[s]) >= 0 and int(m.sensor_refid[s]) in gone.get(int(m.sensor_reftype[s]), ()):
             sensors.add(s)
     geoms = gone[int(mujoco.mjtObj.mjOBJ_GEOM)]
-    excludes = {i for i in range(m.nexclude) if {int(m.exclude_signature[i]) >> 16, int(m.exclude_signature[i]) & 0xFFFF} & tree.dropped}
+    excludes = {i for i in range(m.nexclude) if {int(s) >> 16, int(s) & 0xFFFF} & tree.dropped for s in [m.exclude_signature[i]]}
     pairs = {i for i in range(m.npair) if int(m.pair_geom1[i]) in geoms or int(m.pair_geom2[i]) in geoms}
 
     removed = [f"actuator {label(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a)}" for a in sorted(actuators)]

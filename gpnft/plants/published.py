@@ -84,7 +84,7 @@ def prepare(spec: mujoco.MjSpec, path: str | Path, options: ModelOptions, source
             why = f"no held hinge or slide joint of that name (held: {', '.join(held_names) or 'none'})"
             raise ConfigError(source, f"plant.hold.{name}", why)
         qpos[int(m.jnt_qposadr[j])] = value
-    held = hold_joints(spec, m, path, controlled, qpos)
+    held = hold_joints(spec, m, path, controlled, qpos, tuple(name for name, _ in options.hold))
     conversions = convert_servos(spec, compile_model(spec, path), path, convert=options.servos == "torque")
     return Preparation(conversions, held)
 
