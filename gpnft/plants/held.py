@@ -432,7 +432,8 @@ def hold_joints(
         if int(m.sensor_refid[s]) >= 0 and int(m.sensor_refid[s]) in gone.get(int(m.sensor_reftype[s]), ()):
             sensors.add(s)
     geoms = gone[int(mujoco.mjtObj.mjOBJ_GEOM)]
-    excludes = {i for i in range(m.nexclude) if {int(s) >> 16, int(s) & 0xFFFF} & tree.dropped for s in [m.exclude_signature[i]]}
+    signatures = [int(s) for s in m.exclude_signature]  # body1 << 16 | body2
+    excludes = {i for i, s in enumerate(signatures) if {s >> 16, s & 0xFFFF} & tree.dropped}
     pairs = {i for i in range(m.npair) if int(m.pair_geom1[i]) in geoms or int(m.pair_geom2[i]) in geoms}
 
     removed = [f"actuator {label(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a)}" for a in sorted(actuators)]
@@ -450,7 +451,7 @@ def hold_joints(
     )
     if static:
         kept = ", ".join(f"{label(m, _B, b)}{' (mocap, not driven)' if b in tree.mocap else ''}" for b in static)
-        notes.append(f"kept as static geometry: body {kept}")
+        notes.append(f"kept as static geometry (no contacts unless plant.truth.contacts: true): body {kept}")
     free_held = [j for j in held_ids if int(m.jnt_type[j]) == _FREE]
     for j in free_held:
         adr = int(m.jnt_qposadr[j])
