@@ -81,6 +81,10 @@ def test_chain_held_joints_match_full_model():
     q0[full.jnt_qposadr[full.joint("fb").id]] = 0.015
     held = hold_joints(spec, full, "chain.xml", controlled, q0)
     reduced = spec.compile()
+    # the joint equality 'couple' closes fa = fb: both move to where it holds (neither is set by plant.hold)
+    assert held.held["fa"] == pytest.approx([0.0175], abs=1e-12) and held.held["fb"] == pytest.approx([0.0175], abs=1e-12)
+    for name in ("fa", "fb"):
+        q0[full.jnt_qposadr[full.joint(name).id]] = held.held[name][0]
     assert reduced.nv == 3 and reduced.ntendon == 0 and reduced.neq == 0
     assert [reduced.actuator(i).name for i in range(reduced.nu)] == ["m1", "m2", "m3"]
     assert [reduced.sensor(i).name for i in range(reduced.nsensor)] == ["s_c1"]
