@@ -4,12 +4,23 @@ A published arm model often has more joints than the controller should drive (a 
 slides, coupled by a tendon and an equality constraint). Every joint that is not controlled is
 **held**: deleted from the :class:`mujoco.MjSpec`, its body's pose relative to its parent set to
 where the joint put it at its held value, so the body is rigidly attached there and its mass and
-inertia stay in the dynamics. What only concerns held joints goes with them: actuators on them (or
-on a fixed tendon of held joints only), such tendons, joint/tendon equality constraints between held
-joints, sensors of removed elements, and their entries in keyframes. Contact exclusions name
-bodies, which all stay, so they are kept as written.
+inertia stay in the dynamics. What only concerns held parts goes with them: actuators on held joints
+(or on a tendon that goes), fixed tendons of held joints only, spatial tendons whose path holding
+makes rigid, joint/tendon equalities between held joints or removed tendons, ``connect``/``weld``
+equalities between two bodies that holding makes rigid relative to the same controlled link (or the
+world) - the four-bar linkage of a gripper - sensors of removed elements, and their keyframe
+entries. A linkage those constraints close is closed at the held values first (the held joints that
+``plant.hold`` does not set move to where the constraints hold). A constraint or tendon that couples
+a controlled joint is refused, naming it.
 
-Free joints (a floating base, a loose object) are refused: a fixed base is the supported case.
+A scene (a file that includes the robot and adds a floor, a table, loose objects, mocap targets):
+trees of bodies outside the arm's (the trees holding a controlled joint) are left out if they have
+joints (a loose object, with what names it: constraints, sensors, contact pairs and exclusions) and
+kept as static geometry if they have none (a table, a mocap body: nothing drives it); a weld of a
+mocap body to the arm is removed. Each change is one line of :meth:`Held.lines`.
+
+A free joint at the root of the arm (a floating or mobile base) is refused unless ``plant.base:
+fixed``, which holds it like any other joint: the base is welded to the world at its keyframe pose.
 """
 
 from __future__ import annotations

@@ -7,8 +7,11 @@ generalised-force interval per joint; the truth's actuators are rebuilt as unit-
 that interval as ``ctrlrange``, so ``ctrl = u`` in N m (N for slides).
 
 What the controller cannot handle is refused before anything runs (:class:`ModelError`, one line
-naming the file and the element): free and ball joints, joints without or with several actuators,
-servos and other non-motor actuators, tendons, equality constraints, flexes.
+naming the file and the element): free and ball joints that are controlled, joints without or with
+several actuators, non-motor actuators that are not servos, tendons and equality constraints that couple
+controlled joints, flexes. What is converted (servos), held (uncontrolled joints, a free base with
+``plant.base: fixed``), removed (what only concerns held parts, a scene's loose objects and mocap welds)
+or kept (a scene's static geometry) is done first (:mod:`.published`, :mod:`.held`, :mod:`.servos`).
 
 Truth = the file as written (its masses, inertias, damping, friction loss, armature, springs,
 gravity, integrator) with the scenario's time step, contacts off unless ``plant.truth.contacts``,
