@@ -204,3 +204,39 @@ def test_collect_train_compare(tmp_path, config, extra, axes):
     for c in ("gp-nfttsm", "nfttsm"):
         m = json.loads((out / c / "metrics.json").read_text())
         assert m["status"] == "ok" and list(m["axes"]) == axes
+
+
+MIXED = """<mujoco>
+  <worldbody>
+    <body name="l1"><joint name="c1" axis="0 1 0"/><geom size="0.05"/><site name="s1" pos="0 0 0.1"/>
+      <body name="f" pos="0.1 0 0"><joint name="h" axis="1 0 0"/><geom size="0.02"/><site name="s2"/></body>
+    </body>
+    <body name="box" pos="1 0 0"><freejoint name="box_free"/><geom name="box" size="0.1"/></body>
+  </worldbody>
+  <contact><exclude body1="box" body2="l1"/><pair geom1="box" geom2="box_other"/></contact>
+  <tendon><spatial name="rope"><site site="s1"/><site site="s2"/></spatial></tendon>
+  <equality>
+    <weld name="glue" body1="box" body2="l1"/>
+    <connect name="off" body1="l1" anchor="0 0 0" active="false"/>
+  </equality>
+  <actuator><motor name="m1" joint="c1"/></actuator>
+  <keyframe><key name="home" qpos="0.1 0.2 1 0 0 1 0 0 0"/></keyframe>
+</mujoco>"""
+
+
+def test_spatial_tendon_weld_to_a_loose_body_inactive_constraint_each_one_line():
+    xml = MIXED.replace("</worldbody>", '<body name="other" pos="2 0 0"><geom name="box_other" size="0.1"/></body></worldbody>')
+    spec = mujoco.MjSpec.from_string(xml)
+    full = spec.compile()
+    held = hold_joints(spec, full, "mixed.xml", select_joints(full, "mixed.xml", None), full.key_qpos[0])
+    reduced = spec.compile()
+    assert (reduced.nq, reduced.neq, reduced.ntendon, reduced.nexclude, reduced.npair) == (1, 0, 0, 0, 0)
+    assert reduced.key_qpos.tolist() == [[0.1]]
+    assert held.lines() == [
+        "held joints (rigid at q0): 'h' at 0.2",
+        "tendon 'rope' removed: its path is rigid once the joints are held",
+        "equality 'glue' removed: a weld to body 'box', left out",
+        "equality 'off' removed: inactive in the file (gpnft never activates it)",
+        "body 'box' left out: not part of the arm (joints 'box_free')",
+        "kept as static geometry (no contacts unless plant.truth.contacts: true): body 'other'",
+    ]
