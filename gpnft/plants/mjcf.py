@@ -7,8 +7,11 @@ generalised-force interval per joint; the truth's actuators are rebuilt as unit-
 that interval as ``ctrlrange``, so ``ctrl = u`` in N m (N for slides).
 
 What the controller cannot handle is refused before anything runs (:class:`ModelError`, one line
-naming the file and the element): free and ball joints, joints without or with several actuators,
-servos and other non-motor actuators, tendons, equality constraints, flexes.
+naming the file and the element): free and ball joints that are controlled, joints without or with
+several actuators, non-motor actuators that are not servos, tendons and equality constraints that couple
+controlled joints, flexes. What is converted (servos), held (uncontrolled joints, a free base with
+``plant.base: fixed``), removed (what only concerns held parts, a scene's loose objects and mocap welds)
+or kept (a scene's static geometry) is done first (:mod:`.published`, :mod:`.held`, :mod:`.servos`).
 
 Truth = the file as written (its masses, inertias, damping, friction loss, armature, springs,
 gravity, integrator) with the scenario's time step, contacts off unless ``plant.truth.contacts``,
@@ -218,7 +221,9 @@ def prepare_raw(data: dict, source: str) -> tuple[dict, ModelInfo]:
     model = plant.get("model")
     if not isinstance(model, str) or not model:
         raise ConfigError(source, "plant.model", "expected the path of an MJCF file (or a packaged model name)")
-    options = ModelOptions.of(plant.get("joints"), plant.get("hold", {}), plant.get("servos", "torque"), source)
+    options = ModelOptions.of(
+        plant.get("joints"), plant.get("hold", {}), plant.get("servos", "torque"), source, plant.get("base", "refuse")
+    )
     info = inspect_model(resolve_model(model, source), options, source)
     out = copy.deepcopy(data)
     if "axes" not in out:
@@ -244,8 +249,8 @@ def scenario_task(sc: Scenario, t: np.ndarray | None = None) -> TaskSolution:
 
 
 def model_options(sc: Scenario) -> ModelOptions:
-    """The scenario's ``plant.joints``, ``plant.hold`` and ``plant.servos``."""
-    return ModelOptions.of(sc.plant.joints, sc.plant.hold, sc.plant.servos, sc.source)
+    """The scenario's ``plant.joints``, ``plant.hold``, ``plant.servos`` and ``plant.base``."""
+    return ModelOptions.of(sc.plant.joints, sc.plant.hold, sc.plant.servos, sc.source, sc.plant.base)
 
 
 def check_scenario_ranges(sc: Scenario, info: ModelInfo) -> None:
