@@ -48,6 +48,11 @@ def _write(tmp_path, arm_path, edit):
         (lambda d: d["simulation"].pop("q0"), "field 'simulation.q0': missing (expected a list of numbers)"),
         (lambda d: d["gp"].update(features=["q", "u"]), "field 'gp.features': got ['q', 'u'], allowed: qdd, qd, q, t, phase"),
         (lambda d: d["plant"]["truth"].update(m1=0), "field 'plant.truth.m1': must be in [0.001, 1e6], got 0.0"),
+        (
+            lambda d: d["plant"].update(base="fixed"),
+            "field 'plant.base': applies to plant.kind: mjcf only (an MJCF model's joints and actuators)",
+        ),
+        (lambda d: d["gp"].update(online_units="si"), "field 'gp.online_units': got 'si', allowed: 'output', 'physical'"),
     ],
 )
 def test_bad_fields_give_one_line_errors(tmp_path, arm_path, edit, message):

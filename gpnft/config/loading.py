@@ -49,7 +49,7 @@ def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
             except FormulaError as exc:
                 raise ConfigError(source, f"{name}[{i}]", str(exc)) from None
     if sc.plant.kind != "mjcf":
-        for name, unset in (("joints", None), ("hold", {}), ("servos", "torque")):
+        for name, unset in (("joints", None), ("hold", {}), ("servos", "torque"), ("base", "refuse")):
             if getattr(sc.plant, name) != unset:
                 raise ConfigError(
                     source, f"plant.{name}", "applies to plant.kind: mjcf only (an MJCF model's joints and actuators)"

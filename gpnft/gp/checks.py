@@ -65,6 +65,11 @@ def check_meta(meta: dict, path: str, n_inputs: int, n_outputs: int) -> None:
             f"{path}: the arrays have {n_inputs} inputs and {n_outputs} outputs, the metadata's layout "
             f"({len(expected)} inputs for features {features} on axes {axes}) does not match"
         )
+    kc = meta.get("switching_gain_floor")
+    if kc is not None and not (
+        isinstance(kc, list) and len(kc) == n_outputs and all(_is_num(v) and 0 <= v <= 1e12 for v in kc)
+    ):
+        raise DataError(f"{path}: metadata 'switching_gain_floor' must be null or {n_outputs} numbers >= 0, got {short_repr(kc)}")
     d = meta.get("gp_defaults")
     if d is None:
         return

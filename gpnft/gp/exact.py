@@ -30,7 +30,7 @@ from .dataset import Dataset
 from .features import FeatureWriter, feature_names
 from .io import FORMAT, SCALING_AND_KERNEL_NDIM, first_line, load_npz, scaling_and_kernel_arrays
 from .kernels import pivoted_cholesky_points, rbf
-from .multistart import StartResult, best_index, log_evidence, optimise_start, start_points, summary
+from .multistart import StartResult, best_index, log_evidence, optimise_start, poor_fit_warning, start_points, summary
 
 SKLEARN_JITTER = 1e-10  # GaussianProcessRegressor's default alpha, added to the training diagonal
 
@@ -400,6 +400,12 @@ def train_gp(
         if starts_line:
             line += f"\n      {starts_line}"
         log(line + f" [{score['fit_s']:.1f} s wall, {score['fit_cpu_s']:.1f} s CPU{subset}]")
+        if n_test:
+            floor = meta.get("switching_gain_floor")
+            warning = poor_fit_warning(axis, score["rmse"], score["rms_truth"], score["r2_vs_zero"], floor[j] if floor else None)
+            if warning:
+                log("  " + warning)
+                score["warning"] = warning
     cpu_all = sum(s["fit_cpu_s"] for s in scores)
     log(f"  hyperparameters of {len(scores)} outputs: {time.perf_counter() - t_all:.1f} s wall, {cpu_all:.1f} s CPU in total")
     model = GPModel(

@@ -9,7 +9,7 @@ first one (the warm start of Algorithm 1's last round, else c = 1, l = 1, w = 1e
 1. the median heuristic: every length-scale = the median distance between two standardised inputs
    (the usual data-driven scale; it starts the optimiser where all inputs are weighted alike);
 2. from the second on, seeded random starts: each length-scale log-uniform in
-   [0.3, 3 x median distance], c log-uniform in [0.3, 3], w log-uniform in [1e-5, 1e-2]
+   [0.1, 3 x median distance], c log-uniform in [0.3, 3], w log-uniform in [1e-5, 1e-2]
    (standardised units, inside the kernel's bounds: gpnft/gp/kernels.py).
 
 Each start is a full L-BFGS-B optimisation on the ``fit_points`` subset. The optima are then ranked
@@ -83,7 +83,7 @@ def start_points(X: np.ndarray, restarts: int, seed: int, primary: tuple | None 
     rng = np.random.default_rng(seed)
     hi = max(3.0 * med, 1.0)
     for i in range(restarts - 1):
-        ls = np.exp(rng.uniform(np.log(0.3), np.log(hi), F))
+        ls = np.exp(rng.uniform(np.log(0.1), np.log(hi), F))
         c = float(np.exp(rng.uniform(np.log(0.3), np.log(3.0))))
         w = float(np.exp(rng.uniform(np.log(1e-5), np.log(1e-2))))
         starts.append(Start(f"random {i + 1}", c, ls, w))
@@ -152,4 +152,23 @@ def summary(results: list[StartResult], scores: list[float], points: int) -> str
     return (
         f"{len(results)} starts, ranked by log ML on {points} points: best {values[b]:.2f} from the "
         f"{results[b].label} start, lowest {lo}; {near} of {len(results)} within 1 of the best"
+    )
+
+
+# held-out error above this share of the output's RMS (R^2 vs 0 below 1 - 0.02^2 = 0.9996) is flagged when it also
+# exceeds the scenario's switching gain K_c (docs/gp-speed.md, "Training without a lottery": why these two)
+POOR_RELATIVE_RMSE = 0.02
+
+
+def poor_fit_warning(axis: str, rmse: float, rms: float, r2: float | None, floor: float | None) -> str:
+    """A one-line warning naming the output when its held-out error is poor, else ''."""
+    rel = rmse / rms if rms > 0 else 0.0
+    if rel <= POOR_RELATIVE_RMSE or (floor is not None and rmse <= floor):
+        return ""
+    above = f" and above K_c = {floor:g}, the switching gain that must dominate what the GP leaves" if floor is not None else ""
+    r2_text = f", R^2 vs 0 = {r2:.4f}" if r2 is not None else ""
+    return (
+        f"warning: {axis}: held-out RMSE {rmse:.3g} is {100 * rel:.1f} % of RMS d ({rms:.3g}{r2_text}){above}; "
+        "try more starts (--restarts 8), hyperparameters on every point (--fit-points 0), more data "
+        "(gpnft collect --samples), or GP inputs that explain this output (gp.features)"
     )

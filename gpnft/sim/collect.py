@@ -199,6 +199,8 @@ def collect(
         ds.meta["rounds"] = history
         if warm is not None:  # the last intermediate GP's (or, with one round, the given) hyperparameters:
             ds.meta["gp_warm_start"] = warm  # the final training's warm start
+    # law (25)'s K_c: the gain that must dominate what the GP leaves (gpnft train's held-out warning)
+    ds.meta["switching_gain_floor"] = [float(v) for v in np.broadcast_to(sc.controllers.nfttsm.K_c, (len(sc.axes),))]
     ds.meta["gp_defaults"] = {
         "ard": sc.gp.ard,
         "restarts": sc.gp.restarts,
