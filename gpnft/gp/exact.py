@@ -354,11 +354,9 @@ def train_gp(
     fits = _optimise_all(tasks, jobs)
     for j, axis in enumerate(meta["axes"]):
         tried = [next(fits) for _ in starts[j]]
-        if len(tried) == 1:
-            ranked_on, evidence = len(hyper), [tried[0].log_marginal_likelihood]
-        else:  # the optima of the subset ranked on every fitting point (gpnft/gp/multistart.py)
-            ranked_on = len(fit)
-            evidence = [log_evidence(Xn[fit], Yn[fit, j], r, SKLEARN_JITTER) for r in tried]
+        # the optima of the subset ranked on every fitting point (gpnft/gp/multistart.py)
+        ranked_on = len(fit)
+        evidence = [log_evidence(Xn[fit], Yn[fit, j], r, SKLEARN_JITTER) for r in tried]
         best = tried[best_index(evidence)]
         c, ls, w, lml, at_bounds = best.constant, best.length_scale, best.noise, best.log_marginal_likelihood, best.at_bounds
         wall_s, cpu_s = sum(r.wall_s for r in tried), sum(r.cpu_s for r in tried)
