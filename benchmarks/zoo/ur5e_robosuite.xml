@@ -3,13 +3,14 @@
   link inertias, a light armature-free last wrist (wrist_3_link 0.1889 kg, diag inertia [1.32e-4, 9.9e-5,
   9.9e-5] kg m^2) with friction loss.
   Source: ARISE-Initiative/robosuite, robosuite/models/assets/robots/ur5e/robot.xml
-  (commit 05a0adcf977829f2d9eda8afbb58781dad0bedf0, MIT): body poses, every arm <inertial>, joint axes and
-  ranges, and the <motor> actuators with ctrlrange +-150 / +-28 N m (UR's max joint torques).
-  Joint passive terms: damping 0.001 N m s/rad, friction loss 0.01 N m and no armature on every joint, as
-  gpnft issue 26 measured this model. That robot.xml commit itself writes damping 0.1 and no friction loss;
-  robosuite's RobotModel fills absent attributes at load (friction loss 0.1, armature 5/(i+1)), and its
-  per-robot classes override them, so the values a robosuite run uses depend on its version. This file keeps
-  the issue's values, which are the zoo's armature-free light-wrist case.
+  (commit 05a0adcf977829f2d9eda8afbb58781dad0bedf0, MIT).
+  Kept as published: body poses, every arm <inertial>, joint axes and ranges, and the <motor> actuators with
+  ctrlrange +-150 / +-28 N m (UR's max joint torques).
+  Not from that file: the joint passive terms, damping 0.001 N m s/rad, friction loss 0.01 N m and no
+  armature on every joint, as gpnft issue 26 measured this model. That robot.xml commit itself writes damping
+  0.1 and no friction loss, and robosuite's RobotModel fills absent attributes at load (friction loss 0.1,
+  armature 5/(i+1) in the versions seen), so the values a robosuite run uses depend on its version and robot
+  class (not checked here). This file keeps the issue's values: the zoo's armature-free light-wrist case.
   Stripped: mesh assets and every mesh geom, the cameras, the ee sites and the fixed (jointless, world-welded)
   pedestal, controller box and torso bodies: welded to the world, they do not change the arm's dynamics. The
   'flange' site marks robosuite's right_hand frame. robosuite has no keyframe; 'home' here is the
