@@ -41,6 +41,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -169,6 +170,7 @@ class ModelResult:
     iae_nfttsm: list[float] = field(default_factory=list)
     e_offline: list[float] = field(default_factory=list)
     train_s: float = math.nan
+    p50_us: float = math.nan
     p99_us: float = math.nan
     p99_offline_us: float = math.nan
     error: str | None = None
@@ -187,19 +189,41 @@ class Runner:
 
     def __init__(self, tree: Path, work: Path, overrides: list[str], duration: float | None, log):
         self.tree, self.work, self.overrides, self.duration, self.log = tree, work, overrides, duration, log
+        self.live: set[subprocess.Popen] = set()
+        self.stopped = threading.Event()
 
     def gpnft(self, *args: str) -> float:
-        """One CLI command (quiet); returns its wall time (s); raises RuntimeError with its last error line."""
+        """One CLI command (quiet); returns its wall time (s); raises RuntimeError with its last error line,
+        KeyboardInterrupt once :meth:`stop` was called."""
+        if self.stopped.is_set():
+            raise KeyboardInterrupt
         env = dict(os.environ, PYTHONPATH=str(self.tree))
         t0 = time.perf_counter()
-        proc = subprocess.run([sys.executable, "-m", "gpnft", *args], env=env, capture_output=True, text=True)
+        proc = subprocess.Popen([sys.executable, "-m", "gpnft", *args], env=env, text=True,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        self.live.add(proc)
+        try:
+            out, err = proc.communicate()
+        finally:
+            self.live.discard(proc)
         wall = time.perf_counter() - t0
-        if proc.returncode == 130 or proc.returncode == -signal.SIGINT:
+        if self.stopped.is_set() or proc.returncode in (130, -signal.SIGINT):
             raise KeyboardInterrupt
         if proc.returncode != 0:
-            lines = [ln for ln in (proc.stderr + proc.stdout).splitlines() if ln.strip()]
+            lines = [ln for ln in (err + out).splitlines() if ln.strip()]
             raise RuntimeError(lines[-1] if lines else f"exit {proc.returncode}")
         return wall
+
+    def stop(self) -> None:
+        """Ctrl-C: start no more commands; SIGINT to the running ones (each removes its own temporary files)."""
+        self.stopped.set()
+        for proc in list(self.live):
+            proc.send_signal(signal.SIGINT)
+        for proc in list(self.live):
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
 
     def sets(self) -> list[str]:
         """--set flags for every scenario (the --set options of this script)."""
@@ -232,7 +256,7 @@ class Runner:
         res.iae_gp = [_num(gp["axes"][j]["IAE"]) for j in res.joints]
         res.iae_nfttsm = [_num(nf["axes"][j]["IAE"]) for j in res.joints]
         res.e_offline = [_num(off["axes"][j]["e_ss"]) for j in res.joints]
-        res.p99_us, res.p99_offline_us = _p99(gp), _p99(off)
+        res.p50_us, res.p99_us, res.p99_offline_us = _p99(gp, "p50"), _p99(gp), _p99(off)
         self.log(f"{name}: done, max |e(T)| {max(res.e_gp):.3g} rad, floor {'met' if all(res.passes()) else 'missed'}")
         return res
 
@@ -247,10 +271,10 @@ def _num(x) -> float:
     return math.nan if x is None else float(x)
 
 
-def _p99(metrics: dict) -> float:
-    """The controller's p99 time per step (µs), NaN when not timed."""
+def _p99(metrics: dict, key: str = "p99") -> float:
+    """The controller's p99 (or ``key``) time per step (µs), NaN when not timed."""
     us = (metrics.get("timing") or {}).get("controller_us")
-    return math.nan if not us else float(us["p99"])
+    return math.nan if not us else float(us[key])
 
 
 def write_scenarios(tree: Path, names: list[str], folder: Path) -> dict[str, Path]:
@@ -269,8 +293,15 @@ def run_zoo(tree: Path, names: list[str], work: Path, args, log) -> tuple[dict[s
     """Every model with the code in ``tree``; returns the scenario files and the results in order."""
     scenarios = write_scenarios(tree, names, work / "scenarios")
     runner = Runner(tree, work / "runs", args.set or [], args.duration, log)
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(lambda n: runner.model(n, scenarios[n]), names))
+    pool = ThreadPoolExecutor(max_workers=args.jobs)
+    try:
+        futures = [pool.submit(runner.model, n, scenarios[n]) for n in names]
+        results = [f.result() for f in futures]
+    except KeyboardInterrupt:
+        runner.stop()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown()
     return scenarios, results
 
 
@@ -293,7 +324,7 @@ def rows(results: list[ModelResult]) -> list[dict]:
             out.append({
                 "model": r.name, "joint": j, "e_T_gp": r.e_gp[i], "IAE_gp": r.iae_gp[i], "IAE_u_wGPR": r.iae_nfttsm[i],
                 "IAE_ratio": r.iae_gp[i] / r.iae_nfttsm[i] if r.iae_nfttsm[i] else math.nan,
-                "e_T_offline": r.e_offline[i], "train_s": r.train_s, "p99_us": r.p99_us,
+                "e_T_offline": r.e_offline[i], "train_s": r.train_s, "p50_us": r.p50_us, "p99_us": r.p99_us,
                 "p99_offline_us": r.p99_offline_us, "floor": "met" if ok else "MISSED",
             })
     return out
@@ -348,7 +379,7 @@ def csv_text(sections: list[tuple[str, list[ModelResult]]]) -> str:
     """All rows of every code tree (column 'code': 'after' or 'before <rev>')."""
     buf = io.StringIO()
     cols = ["code", "model", "joint", "e_T_gp", "IAE_gp", "IAE_u_wGPR", "IAE_ratio", "e_T_offline", "train_s",
-            "p99_us", "p99_offline_us", "floor", "error"]
+            "p50_us", "p99_us", "p99_offline_us", "floor", "error"]
     w = csv.DictWriter(buf, fieldnames=cols, lineterminator="\n")
     w.writeheader()
     for code, results in sections:
@@ -400,6 +431,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     """Run the zoo (and the baseline), then write OUT/zoo.md, OUT/zoo.csv, OUT/scenarios/."""
     args = parse(argv)
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # also when started in the background (SIG_IGN)
     t0 = time.perf_counter()
 
     def log(text: str) -> None:
