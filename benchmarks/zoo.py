@@ -17,8 +17,11 @@ on the last wrist of ``ur5e_robosuite``).
 
 Every step is the ``gpnft`` CLI in a subprocess whose PYTHONPATH names the code under test, so
 ``--baseline REV`` runs the same models with git revision REV (checked out into a temporary
-``git worktree``; its scenarios are derived from *its* ``configs/arm7.yaml``, i.e. at that revision's
-defaults) and prints both side by side with ratios (after / before).
+``git worktree``, removed at the end; its scenarios are derived from *its* ``configs/arm7.yaml``, i.e. each
+code at its own shipped defaults, so a field the old code does not know cannot break it; ``--same-scenarios``
+runs it on this code's scenarios instead) and prints both side by side with ratios (after / before).
+Train time is the wall time of the ``gpnft train`` process (start-up included); p99 is measured with
+whatever else runs on the machine (``--jobs 1`` keeps the benchmark itself from adding to it).
 
     python benchmarks/zoo.py --out runs/zoo
     python benchmarks/zoo.py --models ur5e_robosuite,unitree_z1 --duration 5 --set gp.size=100
@@ -226,22 +229,22 @@ class Runner:
                 proc.kill()
 
     def sets(self) -> list[str]:
-        """--set flags for every scenario (the --set options of this script)."""
-        return [x for o in self.overrides for x in ("--set", o)]
+        """--set flags for every scenario (this script's --set options, then --duration)."""
+        extra = [f"simulation.duration={self.duration:g}"] if self.duration else []
+        return [x for o in [*self.overrides, *extra] for x in ("--set", o)]
 
     def model(self, name: str, scenario: Path) -> ModelResult:
         """collect -> train -> compare (GP-NFTTSM online and u_wGPR) -> GP-NFTTSM offline, on one scenario."""
         d = self.work / name
         d.mkdir(parents=True, exist_ok=True)
         res = ModelResult(name)
-        dur = ["--duration", str(self.duration)] if self.duration else []
         try:
             self.log(f"{name}: collect")
             self.gpnft("collect", str(scenario), "-o", str(d / "data.npz"), "-q", *self.sets())
             self.log(f"{name}: train")
             res.train_s = self.gpnft("train", str(d / "data.npz"), "-o", str(d / "model.npz"))
             self.log(f"{name}: compare gp-nfttsm, nfttsm")
-            cmp = ["compare", str(scenario), "-m", str(d / "model.npz"), "--no-record", "-q", *dur, *self.sets()]
+            cmp = ["compare", str(scenario), "-m", str(d / "model.npz"), "--no-record", "-q", *self.sets()]
             self.gpnft(*cmp, "--controllers", "gp-nfttsm,nfttsm", "-o", str(d / "online"))
             self.log(f"{name}: offline gp-nfttsm")
             self.gpnft(*cmp, "--controllers", "gp-nfttsm", "-o", str(d / "offline"), "--set", "gp.online=false")
@@ -289,9 +292,10 @@ def write_scenarios(tree: Path, names: list[str], folder: Path) -> dict[str, Pat
     return out
 
 
-def run_zoo(tree: Path, names: list[str], work: Path, args, log) -> tuple[dict[str, Path], list[ModelResult]]:
-    """Every model with the code in ``tree``; returns the scenario files and the results in order."""
-    scenarios = write_scenarios(tree, names, work / "scenarios")
+def run_zoo(tree: Path, names: list[str], work: Path, args, log, config_tree: Path | None = None):
+    """Every model with the code in ``tree``, its scenarios derived from ``config_tree``'s arm7.yaml (default:
+    ``tree``'s); returns the scenario files and the :class:`ModelResult` list, in ``names``' order."""
+    scenarios = write_scenarios(config_tree or tree, names, work / "scenarios")
     runner = Runner(tree, work / "runs", args.set or [], args.duration, log)
     pool = ThreadPoolExecutor(max_workers=args.jobs)
     try:
@@ -412,10 +416,12 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", type=Path, default=Path("runs/zoo"), help="output folder (default runs/zoo)")
     p.add_argument("--models", default=None, help=f"comma-separated subset of: {', '.join(zoo_models())}")
-    p.add_argument("--duration", type=float, default=None, help="simulation.duration of the compared runs (s)")
+    p.add_argument("--duration", type=float, default=None, help="simulation.duration of every run, collect included (s)")
     p.add_argument("--set", action="append", metavar="FIELD=VALUE", help="override for every scenario (repeatable)")
-    p.add_argument("--jobs", type=int, default=1, help="models run in parallel (default 1: p99 is measured unloaded)")
+    p.add_argument("--jobs", type=int, default=1, help="models run in parallel (default 1: no load of its own on p99)")
     p.add_argument("--baseline", metavar="REV", default=None, help="also run git revision REV; print both")
+    p.add_argument("--same-scenarios", action="store_true",
+                   help="with --baseline: run REV on this code's scenarios (default: derived from REV's arm7.yaml)")
     p.add_argument("--keep-work", action="store_true", help="keep datasets, models and runs in OUT/work")
     args = p.parse_args(argv)
     known = zoo_models()
@@ -444,7 +450,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.baseline:
             base = baseline_tree(args.baseline, tmp)
             log(f"baseline {args.baseline}: {len(args.names)} models with {base}")
-            _, before = run_zoo(base, args.names, tmp / "before", args, lambda s: log(f"before: {s}"))
+            config = ROOT if args.same_scenarios else base
+            _, before = run_zoo(base, args.names, tmp / "before", args, lambda s: log(f"before: {s}"), config)
             sections.append((f"before {args.baseline}", before))
         log(f"{len(args.names)} models with {ROOT}")
         scenarios, after = run_zoo(ROOT, args.names, tmp / "after", args, log)
