@@ -127,8 +127,8 @@ def test_fast_subset_gp_nfttsm_beats_u_wgpr_and_converges(name):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 26's target, not met at 312ed33 (6.1e-4 rad measured); the GP training work fixes it",
-                   strict=False)
+@pytest.mark.xfail(reason="issue 26's target, not met at 312ed33 (6.1e-4 rad measured; 4.5e-5 at 46b1828): "
+                   "the GP training work of issue 26 is to meet it", strict=False)
 def test_ur5e_robosuite_last_wrist_at_the_shipped_defaults():
     """The armature-free light wrist at arm7's defaults (10 s, 1005 samples, two rounds): |e(T)| <= 2e-4 rad."""
     import gpnft
@@ -137,3 +137,29 @@ def test_ur5e_robosuite_last_wrist_at_the_shipped_defaults():
     model = gpnft.train(gpnft.collect(sc))
     gp = gpnft.run(sc, "gp-nfttsm", model=model).metrics
     assert gp["axes"]["wrist_3_joint"]["e_ss"] <= 2e-4
+
+
+def test_the_floor_per_joint_and_the_tables():
+    """|e(T)| <= 1e-3 rad and GP IAE < u_wGPR IAE per joint; 2e-4 rad on ur5e_robosuite's last wrist."""
+    zoo = _zoo()
+    r = zoo.ModelResult("ur5e_robosuite", joints=["wrist_2_joint", "wrist_3_joint"], e_gp=[9e-4, 3e-4],
+                        iae_gp=[0.02, 0.03], iae_nfttsm=[1.0, 1.0], e_offline=[0.1, 0.2], train_s=5.0, p99_us=60.0)
+    assert r.passes() == [True, False]
+    other = zoo.ModelResult("x", joints=["a", "b"], e_gp=[1e-4, 1e-4], iae_gp=[0.5, 2.0], iae_nfttsm=[1.0, 1.0],
+                            e_offline=[0.0, 0.0])
+    assert other.passes() == [True, False]
+    failed = zoo.ModelResult("y", error="error: diverged at t = 1 s")
+    md = zoo.markdown([r, other, failed], "this code")
+    assert "| ur5e_robosuite | wrist_3_joint | 0.0003 |" in md and "MISSED" in md and "failed: error: diverged" in md
+    assert "floor met on 0 of 3 models" in md
+    text = zoo.csv_text([("after", [r]), ("before abc", [r])])
+    assert text.splitlines()[0].startswith("code,model,joint,e_T_gp") and len(text.splitlines()) == 5
+    side = zoo.side_by_side([r], [r])
+    assert "(1.00)" in side
+
+
+def test_unknown_model_is_one_error_line(capsys):
+    with pytest.raises(SystemExit) as exc:
+        _zoo().parse(["--models", "ur5e_robosuite,nope"])
+    assert exc.value.code == 2
+    assert "--models: unknown nope" in capsys.readouterr().err
