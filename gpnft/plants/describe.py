@@ -14,6 +14,7 @@ from ..config import Scenario
 from .base import Plant
 from .inertia import InertiaCheck
 from .kinds import PLANT_KINDS
+from .stiction import StictionCheck
 
 
 def _v(x) -> str:
@@ -88,6 +89,8 @@ def describe(sc: Scenario) -> str:
     check = InertiaCheck.of(list(sc.axes), t, nm, sc.simulation.q0)
     lines += ["", "## Effective inertia diag H(q0) (armature included)", "", *check.table()]
     lines += [f"- warning: {w}" for w in check.warnings()]
+    stiction = StictionCheck.of(list(sc.axes), t, nom_f, nm, sc.simulation.q0, sc.controllers.nfttsm.K_max)
+    lines += [f"- warning: {w}" for w in stiction.warnings()]
     lines += ["", _payload_note(sc, plant), ""]
     return "\n".join(lines)
 

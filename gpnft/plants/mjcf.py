@@ -47,6 +47,7 @@ from .inertia import InertiaCheck
 from .payload import DEFAULT_RADIUS, add_payload, unit_inertia
 from .published import ModelOptions, Preparation, prepared_spec
 from .published import compile_model as _compile
+from .stiction import StictionCheck
 from .taskref import TaskSolution, solve_task, task_start
 
 LOG = logging.getLogger("gpnft.plants")  # load-time warnings (a nominal model off by > 5x on a joint)
@@ -261,8 +262,11 @@ def check_scenario_ranges(sc: Scenario, info: ModelInfo) -> None:
     if sc.task_reference is not None:
         solve_task(sc, info)  # IK over the horizon: an unreachable path is refused here; cached for the runs
     built = build_specs(dataclasses.replace(sc, plant=dataclasses.replace(sc.plant, model=str(info.path))), with_payload=False)
-    check = InertiaCheck.of(info.names, _compile(built.truth, info.path), _compile(built.nominal, info.path), sc.simulation.q0)
-    for line in check.warnings():
+    truth_model, nominal_model = _compile(built.truth, info.path), _compile(built.nominal, info.path)
+    check = InertiaCheck.of(info.names, truth_model, nominal_model, sc.simulation.q0)
+    k_max = sc.controllers.nfttsm.K_max
+    stiction = StictionCheck.of(info.names, truth_model, built.nominal_frictionloss, nominal_model, sc.simulation.q0, k_max)
+    for line in check.warnings() + stiction.warnings():
         LOG.warning("%s: warning: %s", sc.source, line)
     for i, j in enumerate(info.joints):
         if j.range is None:
