@@ -280,14 +280,42 @@ def _p99(metrics: dict, key: str = "p99") -> float:
     return math.nan if not us else float(us[key])
 
 
-def write_scenarios(tree: Path, names: list[str], folder: Path) -> dict[str, Path]:
-    """Each model's scenario derived from ``tree``'s configs/arm7.yaml, written into ``folder``."""
+BREAKAWAY_MARGIN = 1.5  # K_c = K_max = this x the break-away gain: H(q) moves by tens of % along the path
+
+
+def breakaway_gains(sc: dict) -> dict:
+    """``sc`` with law (25)'s K_c and K_max raised, on every joint the stiction check names (gpnft/plants/stiction.py),
+    to BREAKAWAY_MARGIN x the gain that breaks the friction loss the nominal lacks; the rest unchanged."""
+    from gpnft import api
+    from gpnft.plants.stiction import StictionCheck
+
+    scenario = api.scenario_from_dict(sc, "<zoo>")
+    plant = api.build_plant(scenario)
+    law = scenario.controllers.nfttsm
+    check = StictionCheck.of(list(scenario.axes), plant.model, plant.nominal.frictionloss, plant.nominal.model,
+                             scenario.simulation.q0, law.K_max)  # fmt: skip
+    n = len(scenario.axes)
+    k_c = [float(v) for v in np.broadcast_to(law.K_c, (n,))]
+    k_max = [float(v) for v in np.broadcast_to(law.K_max, (n,))]
+    for i in check.outliers():
+        k_c[i] = k_max[i] = float(f"{BREAKAWAY_MARGIN * check.breakaway[i]:.3g}")
+    out = json.loads(json.dumps(sc))
+    out["controllers"]["nfttsm"].update(K_c=k_c, K_max=k_max)
+    return out
+
+
+def write_scenarios(tree: Path, names: list[str], folder: Path, breakaway: bool = False) -> dict[str, Path]:
+    """Each model's scenario derived from ``tree``'s configs/arm7.yaml, written into ``folder``; with ``breakaway``,
+    law (25)'s gains raised where friction loss the nominal lacks needs it (:func:`breakaway_gains`)."""
     arm7 = yaml.safe_load((tree / "configs" / "arm7.yaml").read_text())
     folder.mkdir(parents=True, exist_ok=True)
     out = {}
     for name in names:
         path = folder / f"{name}.yaml"
-        path.write_text(yaml.safe_dump(derive_scenario(arm7, name, ZOO / f"{name}.xml"), sort_keys=False))
+        sc = derive_scenario(arm7, name, ZOO / f"{name}.xml")
+        if breakaway:
+            sc = breakaway_gains(sc)
+        path.write_text(yaml.safe_dump(sc, sort_keys=False))
         out[name] = path
     return out
 
@@ -295,7 +323,7 @@ def write_scenarios(tree: Path, names: list[str], folder: Path) -> dict[str, Pat
 def run_zoo(tree: Path, names: list[str], work: Path, args, log, config_tree: Path | None = None):
     """Every model with the code in ``tree``, its scenarios derived from ``config_tree``'s arm7.yaml (default:
     ``tree``'s); returns the scenario files and the :class:`ModelResult` list, in ``names``' order."""
-    scenarios = write_scenarios(config_tree or tree, names, work / "scenarios")
+    scenarios = write_scenarios(config_tree or tree, names, work / "scenarios", args.breakaway_gains)
     runner = Runner(tree, work / "runs", args.set or [], args.duration, log)
     pool = ThreadPoolExecutor(max_workers=args.jobs)
     try:
@@ -422,6 +450,8 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--baseline", metavar="REV", default=None, help="also run git revision REV; print both")
     p.add_argument("--same-scenarios", action="store_true",
                    help="with --baseline: run REV on this code's scenarios (default: derived from REV's arm7.yaml)")
+    p.add_argument("--breakaway-gains", action="store_true",
+                   help="raise law (25)'s K_c and K_max where friction loss the nominal lacks needs it (docs/your-own-robot.md)")
     p.add_argument("--keep-work", action="store_true", help="keep datasets, models and runs in OUT/work")
     args = p.parse_args(argv)
     known = zoo_models()
