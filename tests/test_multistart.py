@@ -118,6 +118,12 @@ def test_poor_fit_warning_names_the_output_and_what_to_try():
         "on every point (--fit-points 0), more data (gpnft collect --samples), or GP inputs that explain this output "
         "(gp.features)"
     )
+    assert poor_fit_warning("w", 33.4, 57.7, 0.6646, 5.0, top_share=0.998).endswith(
+        "above K_c = 5, the switching gain that must dominate what the GP leaves; one held-out point holds 100 % of its "
+        "squared error; try more starts (--restarts 8), hyperparameters on every point (--fit-points 0), more data "
+        "(gpnft collect --samples), or GP inputs that explain this output (gp.features)"
+    )
+    assert "one held-out point" not in poor_fit_warning("w", 33.4, 57.7, 0.6646, 5.0, top_share=0.4)
     assert poor_fit_warning("w", 2.43, 637.0, 0.99998, 5.0) == ""  # 0.4 % of RMS d
     assert poor_fit_warning("w", 0.2, 2.9, 0.995, 5.0) == ""  # 7 % of a small d, far below K_c
     assert poor_fit_warning("w", 0.2, 2.9, 0.995, None) != ""  # no K_c known: the relative test alone

@@ -373,7 +373,9 @@ def train_gp(
             part.solve()
             pred = part.predict(X[test], return_var=False)[0][:, 0]
             truth = Y[test, j]
-            sse = float(np.sum((pred - truth) ** 2))
+            sq = (pred - truth) ** 2
+            sse = float(np.sum(sq))
+            score["top_error_share"] = float(sq.max() / sse) if sse > 0 else 0.0
             score.update(
                 rmse=float(np.sqrt(sse / n_test)),
                 r2_vs_zero=float(1.0 - sse / np.sum(truth**2)) if np.any(truth) else None,
@@ -400,7 +402,8 @@ def train_gp(
         log(line + f" [{score['fit_s']:.1f} s wall, {score['fit_cpu_s']:.1f} s CPU{subset}]")
         if n_test:
             floor = meta.get("switching_gain_floor")
-            warning = poor_fit_warning(axis, score["rmse"], score["rms_truth"], score["r2_vs_zero"], floor[j] if floor else None)
+            kc = floor[j] if floor else None
+            warning = poor_fit_warning(axis, score["rmse"], score["rms_truth"], score["r2_vs_zero"], kc, score["top_error_share"])
             if warning:
                 log("  " + warning)
                 score["warning"] = warning

@@ -160,15 +160,19 @@ def summary(results: list[StartResult], scores: list[float], points: int) -> str
 POOR_RELATIVE_RMSE = 0.02
 
 
-def poor_fit_warning(axis: str, rmse: float, rms: float, r2: float | None, floor: float | None) -> str:
-    """A one-line warning naming the output when its held-out error is poor, else ''."""
+def poor_fit_warning(
+    axis: str, rmse: float, rms: float, r2: float | None, floor: float | None, top_share: float | None = None
+) -> str:
+    """A one-line warning naming the output when its held-out error is poor, else ''. ``top_share``: the largest
+    held-out error's share of the squared error (named when it is most of it: one outlier, often a start-up transient)."""
     rel = rmse / rms if rms > 0 else 0.0
     if rel <= POOR_RELATIVE_RMSE or (floor is not None and rmse <= floor):
         return ""
     above = f" and above K_c = {floor:g}, the switching gain that must dominate what the GP leaves" if floor is not None else ""
     r2_text = f", R^2 vs 0 = {r2:.4f}" if r2 is not None else ""
+    one = f"; one held-out point holds {100 * top_share:.0f} % of its squared error" if top_share and top_share > 0.5 else ""
     return (
-        f"warning: {axis}: held-out RMSE {rmse:.3g} is {100 * rel:.1f} % of RMS d ({rms:.3g}{r2_text}){above}; "
+        f"warning: {axis}: held-out RMSE {rmse:.3g} is {100 * rel:.1f} % of RMS d ({rms:.3g}{r2_text}){above}{one}; "
         "try more starts (--restarts 8), hyperparameters on every point (--fit-points 0), more data "
         "(gpnft collect --samples), or GP inputs that explain this output (gp.features)"
     )
