@@ -20,8 +20,8 @@ PENDULUM = """
 """
 
 
-def pendulum(f: float, m: float = 2.0, l: float = 0.5, a: float = 0.0) -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_string(PENDULUM.format(f=f, m=m, l=l, a=a))
+def pendulum(f: float, m: float = 2.0, arm: float = 0.5, a: float = 0.0) -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(PENDULUM.format(f=f, m=m, l=arm, a=a))
 
 
 def test_breakaway_gain_is_the_missing_friction_over_the_nominal_inertia():
@@ -30,7 +30,7 @@ def test_breakaway_gain_is_the_missing_friction_over_the_nominal_inertia():
     check = StictionCheck.of(["hinge"], truth, None, nominal, np.zeros(1), 20.0)
     assert check.breakaway[0] == pytest.approx(1.0 / h0, rel=1e-12)
     assert check.outliers() == []  # 2.5 rad/s^2 < K_max = 20
-    light = StictionCheck.of(["hinge"], pendulum(1.0, m=0.01, l=0.1), None, pendulum(0.0, m=0.008, l=0.1), np.zeros(1), 20.0)
+    light = StictionCheck.of(["hinge"], pendulum(1.0, m=0.01, arm=0.1), None, pendulum(0.0, m=0.008, arm=0.1), np.zeros(1), 20.0)
     a = 1.0 / (0.008 * 0.01 + 1e-4)
     assert light.breakaway[0] == pytest.approx(a, rel=1e-12)
     assert light.warnings() == [
@@ -42,8 +42,8 @@ def test_breakaway_gain_is_the_missing_friction_over_the_nominal_inertia():
 
 
 def test_friction_kept_in_the_nominal_and_armature_are_counted():
-    truth = pendulum(1.0, m=0.01, l=0.1)
-    kept = StictionCheck.of(["hinge"], truth, np.array([1.0]), pendulum(1.0, m=0.008, l=0.1), np.zeros(1), 20.0)
+    truth = pendulum(1.0, m=0.01, arm=0.1)
+    kept = StictionCheck.of(["hinge"], truth, np.array([1.0]), pendulum(1.0, m=0.008, arm=0.1), np.zeros(1), 20.0)
     assert kept.missing[0] == 0.0 and kept.outliers() == []
-    rotor = StictionCheck.of(["hinge"], truth, None, pendulum(0.0, m=0.008, l=0.1, a=0.1), np.zeros(1), [20.0])
+    rotor = StictionCheck.of(["hinge"], truth, None, pendulum(0.0, m=0.008, arm=0.1, a=0.1), np.zeros(1), [20.0])
     assert rotor.breakaway[0] == pytest.approx(1.0 / (0.008 * 0.01 + 1e-4 + 0.1), rel=1e-12) and rotor.outliers() == []
