@@ -46,18 +46,21 @@ def _sig(z, a):
 
 
 def _law(c, x, k_calls, layer=0.0):
-    """(42) with the gains after k_calls explicit-Euler steps at this frozen state."""
+    """(42) with the gains after k_calls explicit-Euler steps at this frozen state, in the reading of
+    ``c.adaptive_exponent`` (|δ2|^(ξ2-1) or ^(ξ1-1)) and ``c.norms`` (|q|, |q'|² per joint or ‖q‖, ‖q'‖²)."""
     d1, d2 = x.q - x.qr, x.qd - x.qrd
     s = d1 + c.k1 * _sig(d1, c.xi2) + c.k2 * _sig(d2, c.xi1)
-    rate = np.abs(s) * np.abs(d2) ** (c.xi2 - 1)
+    xi = c.xi1 if c.adaptive_exponent == "xi1" else c.xi2
+    aq, aqd2 = (np.abs(x.q), x.qd**2) if c.norms == "joint" else (np.full(2, np.linalg.norm(x.q)), np.full(2, x.qd @ x.qd))
+    rate = np.abs(s) * np.abs(d2) ** (xi - 1)
     b0 = k_calls * DT * c.lambda0 * rate
-    b1 = k_calls * DT * c.lambda1 * rate * np.abs(x.q)
-    b2 = k_calls * DT * c.lambda2 * rate * x.qd**2
+    b1 = k_calls * DT * c.lambda1 * rate * aq
+    b2 = k_calls * DT * c.lambda2 * rate * aqd2
     sw = np.clip(s / layer, -1, 1) if layer > 0 else np.sign(s)
     v = (
         x.qrdd
         - (1 / (c.xi1 * c.k2)) * (1 + c.xi2 * c.k1 * np.abs(d1) ** (c.xi2 - 1)) * _sig(d2, 2 - c.xi1)
-        - (np.asarray(c.k) * s + (b0 + b1 * np.abs(x.q) + b2 * x.qd**2 + c.varsigma) * sw)
+        - (np.asarray(c.k) * s + (b0 + b1 * aq + b2 * aqd2 + c.varsigma) * sw)
     )
     return x.H0 @ v + x.bias0, s
 
@@ -79,6 +82,27 @@ def test_anftsm_law_and_adaptive_gains_follow_their_closed_forms(errors, layer):
         assert abs(s[0]) > layer > abs(s[1])  # one joint saturated, one inside the layer
     # the adaptation moved u measurably between the first and the last call
     assert np.max(np.abs(_law(c, x, 300, layer)[0] - _law(c, x, 0, layer)[0])) > 1e-3
+
+
+@pytest.mark.parametrize("exponent,norms", [("xi1", "joint"), ("xi2", "vector"), ("xi1", "vector")])
+def test_anftsm_readings_follow_their_closed_forms(exponent, norms):
+    """The readings of the adaptive laws (docs/theory.md#baseline-42): the Lyapunov exponent ξ1 - 1 and
+    the vector norms, alone and together; each moves u away from the printed reading's."""
+    readings = {"controllers.anftsm.adaptive_exponent": exponent, "controllers.anftsm.norms": norms}
+    sc = gpnft.load_scenario("arm", {**OVERRIDES, **readings})
+    printed = gpnft.load_scenario("arm", OVERRIDES).controllers.anftsm
+    c = sc.controllers.anftsm
+    assert (c.adaptive_exponent, c.norms) == (exponent, norms)
+    ctrl = gpnft.make_controller("anftsm", sc)
+    ctrl.reset(2, DT, np.full(2, -np.inf), np.full(2, np.inf))
+    x, u = _state("far"), np.zeros(2)
+    for k in range(301):
+        ctrl.compute(x, u)
+        if k in (0, 1, 50, 300):
+            ref, s = _law(c, x, k)
+            np.testing.assert_allclose(ctrl.s, s, rtol=1e-13)
+            np.testing.assert_allclose(u, ref, rtol=1e-12)
+    assert np.max(np.abs(_law(printed, x, 300)[0] - u)) > 1e-4
 
 
 def test_anftsm_control_is_clipped_to_the_actuator_limits():

@@ -39,11 +39,9 @@ def _law(c, q, qd, qr, qrd, qrdd, z3):
     d1, d2 = q - qr, qd - qrd
     s = d1 + _sig(d2, c.gamma) / c.sigma
     sw = np.asarray(c.K1) * s + np.asarray(c.K2) * np.tanh(s / c.rho) + c.xi * np.sign(s)
-    inner = (
-        z3
-        + (c.sigma / c.gamma) * _sig(d2, 2 - c.gamma)
-        + (c.sigma / c.gamma) * np.maximum(np.abs(d2), c.eps) ** (1 - c.gamma) * sw
-    )
+    a2 = np.maximum(np.abs(d2), c.eps)
+    factor = (c.gamma / c.sigma) * a2 ** (c.gamma - 1) if c.switching_factor == "printed" else (c.sigma / c.gamma) * a2 ** (1 - c.gamma)
+    inner = z3 + (c.sigma / c.gamma) * _sig(d2, 2 - c.gamma) + factor * sw
     return -H0 @ (inner - qrdd), s
 
 
@@ -54,15 +52,24 @@ LIMITS = {
     "low": (np.array([-60.0, -np.inf]), np.full(2, np.inf)),
     "high": (np.full(2, -np.inf), np.array([np.inf, 60.0])),
 }
+# the printed factor's control is smaller (u_1 from -57 to -20, u_2 from -21 to 8): limits it crosses
+LIMITS_PRINTED = {
+    "none": LIMITS["none"],
+    "low": (np.array([-15.0, -np.inf]), np.full(2, np.inf)),
+    "high": (np.full(2, -np.inf), np.array([np.inf, 0.5])),
+}
 
 
+@pytest.mark.parametrize("factor", ["derived", "printed"])
 @pytest.mark.parametrize("limit", list(LIMITS))
-def test_eso_ntsm_law_and_observer_follow_their_equations(limit):
-    sc = gpnft.load_scenario("arm", OVERRIDES)
+def test_eso_ntsm_law_and_observer_follow_their_equations(limit, factor):
+    """Both readings of the switching factor (docs/theory.md#baseline-41): (σ/γ)|δ2|^(1-γ) and the print's (γ/σ)|δ2|^(γ-1)."""
+    sc = gpnft.load_scenario("arm", {**OVERRIDES, "controllers.eso_ntsm.switching_factor": factor})
+    assert sc.controllers.eso_ntsm.switching_factor == factor
     c = sc.controllers.eso_ntsm
     w = c.observer_bandwidth
     ctrl = gpnft.make_controller("eso-ntsm", sc)
-    lo, hi = LIMITS[limit]
+    lo, hi = (LIMITS_PRINTED if factor == "printed" else LIMITS)[limit]
     ctrl.reset(2, DT, lo, hi)
     x, u = StepInput(2), np.zeros(2)
     x.H0[:] = H0

@@ -212,6 +212,9 @@ class ESONTSMConfig:
     observer_bandwidth: float = field(metadata=_check(positive))
     xi: float = field(default=0.0, metadata=_check(nonneg))
     eps: float = field(default=0.01, metadata=_check(positive))
+    # reading of the switching factor (docs/theory.md#baseline-41): "derived" (σ/γ)|δ2|^(1-γ), the one
+    # that gives s' = -K1 s - K2 tanh(s/ρ); "printed" (γ/σ)|δ2|^(γ-1), as the damaged print reads
+    switching_factor: Literal["derived", "printed"] = "derived"
 
 
 @dataclass(frozen=True)
@@ -229,6 +232,11 @@ class ANFTSMConfig:
     lambda2: float = field(metadata=_check(nonneg))
     boundary_layer: float = field(default=0.0, metadata=_check(nonneg))
     eps: float = field(default=0.01, metadata=_check(positive))
+    # readings of the adaptive laws (docs/theory.md#baseline-42): the exponent of |δ2| in them, "xi2"
+    # (|δ2|^(ξ2-1), as printed) or "xi1" (|δ2|^(ξ1-1), the Lyapunov derivative's); and |q|, |q'|², "joint"
+    # (per joint) or "vector" (the Euclidean norms ‖q‖, ‖q'‖², the same for every joint)
+    adaptive_exponent: Literal["xi2", "xi1"] = "xi2"
+    norms: Literal["joint", "vector"] = "joint"
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,9 @@
     b̂0' = λ0 |s| |δ2|^(ξ2-1),  b̂1' = λ1 |s| |δ2|^(ξ2-1) |q|,  b̂2' = λ2 |s| |δ2|^(ξ2-1) |q'|²
 
 sgn is sign(s) as printed, or sat(s/φ) with a boundary layer φ = ``boundary_layer`` > 0.
+Readings (docs/theory.md#baseline-42): ``adaptive_exponent: xi1`` puts |δ2|^(ξ1-1) in the adaptive
+laws in place of the printed |δ2|^(ξ2-1); ``norms: vector`` reads |q| and |q'|² as the Euclidean
+norms ‖q‖ and ‖q'‖² (one value for every joint) in place of per-joint values.
 The adaptive gains are integrated with explicit Euler; their rates are >= 0 by construction.
 """
 
@@ -32,6 +35,9 @@ class ANFTSM(Controller):
         self.b1 = np.zeros(n)
         self.b2 = np.zeros(n)
         self._b = {k: np.zeros(n) for k in "d1 d2 a1 a2 sg1 sg2 v tmp gain sw aq aqd2 rate".split()}
+        c = self.cfg
+        self._adapt_exp = (c.xi1 if c.adaptive_exponent == "xi1" else c.xi2) - 1.0
+        self._vector_norms = c.norms == "vector"
 
     def compute(self, x: StepInput, u: np.ndarray) -> None:
         c, b = self.cfg, self._b
@@ -63,6 +69,9 @@ class ANFTSM(Controller):
         v += x.qrdd
         np.abs(x.q, out=aq)
         np.multiply(x.qd, x.qd, out=aqd2)
+        if self._vector_norms:  # ‖q‖ and ‖q'‖² on every joint
+            aq[:] = np.sqrt(np.dot(x.q, x.q))
+            aqd2[:] = np.dot(x.qd, x.qd)
         np.multiply(self.b1, aq, out=gain)
         gain += self.b0
         np.multiply(self.b2, aqd2, out=tmp)
@@ -80,9 +89,9 @@ class ANFTSM(Controller):
         np.dot(x.H0, v, out=u)
         u += x.bias0
         np.clip(u, self.u_low, self.u_high, out=u)
-        # adaptation: rate = dt |s| |δ2|^(ξ2-1)
+        # adaptation: rate = dt |s| |δ2|^(ξ2-1) (or ^(ξ1-1): adaptive_exponent)
         np.abs(s, out=rate)
-        np.power(a2, c.xi2 - 1.0, out=tmp)
+        np.power(a2, self._adapt_exp, out=tmp)
         rate *= tmp
         rate *= self.dt
         np.multiply(rate, c.lambda0, out=tmp)

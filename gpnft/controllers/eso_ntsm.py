@@ -3,7 +3,9 @@
     s = δ1 + (1/σ) sig^γ(δ2)
     u = -H0 [ z3 + (σ/γ) sig^(2-γ)(δ2) + (σ/γ) |δ2|^(1-γ) (K1 s + K2 tanh(s/ρ) + ξ sign(s)) - q_d'' ]
 
-which makes s' = -(K1 s + K2 tanh(s/ρ) + ξ sign(s)) + (γ/σ)|δ2|^(γ-1) (d - z3). The printed
+which makes s' = -(K1 s + K2 tanh(s/ρ) + ξ sign(s)) + (γ/σ)|δ2|^(γ-1) (d - z3). With
+``switching_factor: printed`` the factor (σ/γ)|δ2|^(1-γ) of the bracket is the print's (γ/σ)|δ2|^(γ-1)
+instead (computed as (γ/σ)² |δ2|^(γ-1) inside the common σ/γ, the compiled path's order). The printed
 law's ξ is not defined in the paper; here it is an optional extra switching gain (0 = off).
 |δ2| is floored at ``eps`` inside |δ2|^(1-γ), as for (25). z3 is the printed law's estimate of d;
 any estimator of gpnft/controllers/estimators.py may stand in its place (d̂ = ``mu``). The law has no
@@ -81,8 +83,11 @@ class ESONTSM(Controller):
             tmp *= c.xi
             v += tmp
         np.maximum(a2, c.eps, out=tmp)
-        _pow(tmp, 1.0 - c.gamma, out=tmp)
+        printed = c.switching_factor == "printed"
+        _pow(tmp, c.gamma - 1.0 if printed else 1.0 - c.gamma, out=tmp)
         v *= tmp
+        if printed:
+            v *= (c.gamma / c.sigma) ** 2
         # + (σ/γ) sig^(2-γ)(δ2)
         _pow(a2, 2.0 - c.gamma, out=tmp)
         tmp *= sg

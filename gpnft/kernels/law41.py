@@ -21,17 +21,21 @@ from .jit import device, kernel
 from .law25 import _maximum, _minimum, _pw, _sign, reference_acceleration, tracking_errors
 
 # rows of the constants array C (each (n,)): gains, exponents, limits and the observer's coefficients
-(K1, K2, GAMMA, ONE_M_GAMMA, TWO_M_GAMMA, INV_SIGMA, INV_RHO, XI, EPS, SIGMA_GAMMA, ULOW, UHIGH, FAST_POW,
- W3, W3SQ, DTW3, DT) = range(17)  # fmt: skip
-ROWS = 17
+# (SW_EXP, SW_SCALE: the switching factor's exponent and extra scale, 1 - γ and 1 as derived, γ - 1 and (γ/σ)²
+# as printed: docs/theory.md#baseline-41)
+(K1, K2, GAMMA, SW_EXP, TWO_M_GAMMA, INV_SIGMA, INV_RHO, XI, EPS, SIGMA_GAMMA, ULOW, UHIGH, FAST_POW,
+ W3, W3SQ, DTW3, DT, SW_SCALE) = range(18)  # fmt: skip
+ROWS = 18
 
 
 def constants(c, n: int, u_low: np.ndarray, u_high: np.ndarray, dt: float, fast_pow: bool) -> np.ndarray:
     """C (ROWS, n) of an ESONTSMConfig ``c`` (the same Python floats the NumPy path computes): the
     observer's rows (:func:`observer_constants`) and the law's."""
     C = observer_constants(c.observer_bandwidth, dt, n, u_low, u_high)
+    printed = c.switching_factor == "printed"
     rows = {
-        K1: c.K1, K2: c.K2, GAMMA: c.gamma, ONE_M_GAMMA: 1.0 - c.gamma, TWO_M_GAMMA: 2.0 - c.gamma,
+        K1: c.K1, K2: c.K2, GAMMA: c.gamma, SW_EXP: c.gamma - 1.0 if printed else 1.0 - c.gamma,
+        SW_SCALE: (c.gamma / c.sigma) ** 2 if printed else 1.0, TWO_M_GAMMA: 2.0 - c.gamma,
         INV_SIGMA: 1.0 / c.sigma, INV_RHO: 1.0 / c.rho, XI: c.xi, EPS: c.eps, SIGMA_GAMMA: c.sigma / c.gamma,
         FAST_POW: float(fast_pow),
     }  # fmt: skip
@@ -62,7 +66,8 @@ def command(data, C, mu, s, v):
         vi = C[K1, i] * si + math.tanh(si * C[INV_RHO, i]) * C[K2, i]
         if C[XI, i] != 0.0:
             vi = vi + _sign(si) * C[XI, i]
-        vi = vi * _pw(_maximum(a2, C[EPS, i]), C[ONE_M_GAMMA, i], fast)
+        vi = vi * _pw(_maximum(a2, C[EPS, i]), C[SW_EXP, i], fast)
+        vi = vi * C[SW_SCALE, i]  # 1.0 unless printed: exact
         vi = vi + _pw(a2, C[TWO_M_GAMMA, i], fast) * sg
         v[i] = ((vi * C[SIGMA_GAMMA, i]) + mu[i]) - reference_acceleration(data, n, i)
 
