@@ -40,7 +40,10 @@ def _law(c, q, qd, qr, qrd, qrdd, z3):
     s = d1 + _sig(d2, c.gamma) / c.sigma
     sw = np.asarray(c.K1) * s + np.asarray(c.K2) * np.tanh(s / c.rho) + c.xi * np.sign(s)
     a2 = np.maximum(np.abs(d2), c.eps)
-    factor = (c.gamma / c.sigma) * a2 ** (c.gamma - 1) if c.switching_factor == "printed" else (c.sigma / c.gamma) * a2 ** (1 - c.gamma)
+    if c.switching_factor == "printed":
+        factor = (c.gamma / c.sigma) * a2 ** (c.gamma - 1)
+    else:
+        factor = (c.sigma / c.gamma) * a2 ** (1 - c.gamma)
     inner = z3 + (c.sigma / c.gamma) * _sig(d2, 2 - c.gamma) + factor * sw
     return -H0 @ (inner - qrdd), s
 

@@ -248,7 +248,10 @@ def test_compiled_pid_equals_numpy_pid_bit_for_bit(n, limits):
     assert saturated or not np.isfinite(hi[0])  # the clipped branch was exercised
 
 
-@pytest.mark.parametrize("gamma,xi,factor", [(0.6, 0.0, "derived"), (0.5, 2.0, "derived"), (1.5, 0.3, "derived"), (1.28, 0.0, "printed"), (1.5, 0.3, "printed")])  # 0.5: NumPy's sqrt fast path
+LAW41_CASES = [(0.6, 0.0, "derived"), (0.5, 2.0, "derived"), (1.5, 0.3, "derived"), (1.28, 0.0, "printed"), (1.5, 0.3, "printed")]
+
+
+@pytest.mark.parametrize("gamma,xi,factor", LAW41_CASES)  # 0.5: NumPy's sqrt fast path
 @pytest.mark.parametrize("n", [1, 3])
 def test_compiled_law41_and_observer_equal_numpy_bit_for_bit_with_the_same_libm(numpy_with_libm_pow, gamma, xi, factor, n):
     """Random states, saturating and not, 300 steps of ESO-NTSM: u, s, the estimate and the observer equal."""
