@@ -42,3 +42,37 @@ PAPER_NAMES = {
     "anftsm": "(42)",
     "oracle-nfttsm": "oracle: (25) with the true d, one step late",
 }
+
+# Readings of the paper tried beside gpnft's default (docs/theory.md#baseline-41, #baseline-42,
+# docs/reproduction.md): label -> config overrides on the arm. The first of each list is the default.
+READINGS_42 = {
+    "printed: |δ2|^(ξ2−1), |q| and |q'|² per joint (default)": (),
+    "Lyapunov exponent |δ2|^(ξ1−1)": ("controllers.anftsm.adaptive_exponent=xi1",),
+    "vector norms ‖q‖, ‖q'‖²": ("controllers.anftsm.norms=vector",),
+    "|δ2|^(ξ1−1) and vector norms": ("controllers.anftsm.adaptive_exponent=xi1", "controllers.anftsm.norms=vector"),
+}
+READINGS_41 = {
+    "derived factor (σ/γ)|δ2|^(1−γ), printed gains (default)": (),
+    "printed factor (γ/σ)|δ2|^(γ−1)": ("controllers.eso_ntsm.switching_factor=printed",),
+    **{
+        f"K1 = K2 = {k:g} (×{k / 150:g})": (f"controllers.eso_ntsm.K1=[{k}, {k}]", f"controllers.eso_ntsm.K2=[{k}, {k}]")
+        for k in (15.0, 1.5)
+    },
+    **{f"σ = {s:g}": (f"controllers.eso_ntsm.sigma={s}",) for s in (10.0, 6.0, 5.5, 5.0)},
+    **{
+        f"torque limit {a:g} / {b:g} N m": (f"plant.actuator_limit=[{a}, {b}]",)
+        for a, b in ((20, 8), (12, 4.8), (11, 4.4), (10, 4))
+    },
+}
+# law (25): the unstated initial state (q_d(0) = [0.2, 2.0] rad; gpnft starts at [1.0, 1.5])
+READINGS_25 = {
+    "q(0) = [1.0, 1.5] rad (default)": (),
+    "q(0) = [1.0, 1.1] rad": ("simulation.q0=[1.0, 1.1]",),
+    "q(0) = [1.0, 1.0] rad": ("simulation.q0=[1.0, 1.0]",),
+}
+# the rendezvous' thrust-limit scan (benchmarks/rendezvous_scan.py): per-axis limits in N (None: no limit)
+SCAN_LIMITS = (60.0, 120.0, 265.0, 500.0, None)
+SCAN_SETS = ("rendezvous", "rendezvous_paper")
+SCAN_CONTROLLERS = ("gp-nfttsm", "nfttsm", "pid")
+# "agrees" with a paper's number: within this relative tolerance
+AGREE_TOL = 0.10

@@ -4,9 +4,14 @@ scenarios and a GP-input ablation, and one Markdown report beside the paper's Ta
 from __future__ import annotations
 
 import datetime
+import math
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
+
+import numpy as np
 
 from ..config import Scenario
 from ..files import write_text
@@ -17,7 +22,18 @@ from ..sim.collect import collect
 from ..sim.runner import make_controller, run_controller
 from ..versions import versions
 from .compare import compare, default_controllers
-from .paper import PAPER_NAMES, TABLE1, TABLE2
+from .paper import (
+    AGREE_TOL,
+    PAPER_NAMES,
+    READINGS_25,
+    READINGS_41,
+    READINGS_42,
+    SCAN_CONTROLLERS,
+    SCAN_LIMITS,
+    SCAN_SETS,
+    TABLE1,
+    TABLE2,
+)
 
 ROBUSTNESS = ("arm_square_w2", "arm_square_w4", "arm_square_w6", "arm_load")
 OWN_GP = "gp-nfttsm, GP trained on this scenario"
@@ -188,6 +204,7 @@ def reproduce(
     robustness: bool = True,
     quick: bool = False,
     arm7: bool = True,
+    readings: bool = True,
 ) -> Path:
     """Run the reproduction on the shipped scenarios; ``quick`` is a smoke test (shorter horizons,
     fewer training points), its numbers not comparable with the paper's."""
@@ -238,8 +255,9 @@ def reproduce(
             )
             robust[scen][OWN_GP] = r.metrics
     arm7_metrics = run_arm7(out, stages, log, progress_factory, load) if arm7 else None
+    read = readings_report(results, scenarios, models, load, stages, out, log, progress_factory) if readings else ""
     total = time.perf_counter() - t_start
-    report = _report(results, ablations, robust, stages, total, quick, arm7_metrics, scenarios)
+    report = _report(results, ablations, robust, stages, total, quick, arm7_metrics, scenarios, read)
     path = out / "report.md"
     write_text(path, report)
     log(f"wrote {path} ({total:.0f} s in all)")
@@ -255,6 +273,7 @@ def _report(
     quick: bool = False,
     arm7_metrics: dict | None = None,
     scenarios: dict[str, Scenario] | None = None,
+    readings: str = "",
 ) -> str:
     rdv, arm = results["rendezvous"], results["arm"]
     v = versions()
@@ -338,6 +357,8 @@ def _report(
             arm7_checks(arm7_metrics, axes),
             "",
         ]
+    if readings:
+        L += [readings, ""]
     L += ["## Stage times", "", "| stage | s |", "|---|---|"]
     L += [f"| {label} | {dt:.1f} |" for label, dt in stages.times]
     if scenarios:
@@ -424,3 +445,296 @@ def deviations(results: dict[str, dict[str, dict]], scenarios: dict[str, Scenari
         + "."
     )
     return "\n".join(lines) + "\n"
+
+
+# --- readings of the paper and the effort-matched rendezvous (issue 29; docs/reproduction.md) ---------
+
+
+def _axes_value(m: dict, a: str, col: str, horizon: float, floor: float) -> float:
+    v = m["axes"][a][col]
+    return horizon if v is None else max(float(v), floor)
+
+
+def distance(m: dict, paper_row: dict, axes: list[str], horizon: float, floor: float, cols=("IAE", "ITAE", "Tp", "Tv")) -> float:
+    """Mean |log(ours / paper)| over the paper's printed cells of ``cols`` (illegible ones left out);
+    "never" counts as the horizon, a time of 0 as ``floor`` (one step)."""
+    vals = [
+        abs(math.log(_axes_value(m, a, c, horizon, floor) / p))
+        for c in cols
+        for a, p in zip(axes, paper_row[c], strict=True)
+        if p is not None
+    ]
+    return sum(vals) / len(vals)
+
+
+def _cells(m: dict, axes: list[str], col: str) -> str:
+    return " / ".join("never" if m["axes"][a][col] is None else _fmt(m["axes"][a][col]) for a in axes)
+
+
+@dataclass
+class Reading:
+    label: str
+    metrics: dict
+    rollout: Any
+    extra: dict
+
+
+def run_readings(load, scen: str, controller: str, readings: dict, model=None) -> list[Reading]:
+    """One closed-loop run of ``controller`` per reading (label -> overrides) of scenario ``scen``."""
+    out = []
+    for label, ov in readings.items():
+        sc = load(scen, tuple(ov))
+        ctrl = make_controller(controller, sc, model)
+        r = run_controller(sc, ctrl)
+        extra = {}
+        if controller == "anftsm":  # the adaptive gains at the end and k|s(T)| (the residual k s balances)
+            b = np.concatenate([ctrl.b0, ctrl.b1, ctrl.b2])
+            extra = {"b_max": float(np.max(b)), "ks_end": np.abs(np.asarray(sc.controllers.anftsm.k) * r.rollout.s[-1]),
+                     "varsigma": sc.controllers.anftsm.varsigma}  # fmt: skip
+        out.append(Reading(label, r.metrics, r.rollout, extra))
+    return out
+
+
+def _gap_lines(paper_row: dict, r: Reading, axes: list[str], tol: float) -> list[str]:
+    """One line per column and axis where reading r differs from the paper by more than tol, with its
+    reason computed from the run (thresholds, error-weighted mean time, initial error)."""
+    ro, m = r.rollout, r.metrics
+    t, e = ro.t, np.abs(ro.pos_error)
+    T = float(t[-1])
+    lines = []
+    for c in ("IAE", "ITAE", "Tp", "Tv"):
+        for j, a in enumerate(axes):
+            p, o = paper_row[c][j], m["axes"][a][c]
+            if p is None or (o is not None and abs(o / p - 1) <= tol):
+                continue
+            rel = "never" if o is None else f"{_fmt(o)} ({100 * (o / p - 1):+.0f} %)"
+            if c == "Tp":
+                after = e[t >= p, j]
+                why = (
+                    f"on this run |δ1| stays below {_fmt(float(after.max()), 3)} after the paper's {p:g} s: "
+                    f"the paper's Tp needs that position threshold (gpnft's: {_fmt(m['thresholds']['position'][j])})"
+                )
+            elif c == "Tv":
+                ev = np.abs(ro.vel_error[t >= p, j])
+                vt = _fmt(m["thresholds"]["velocity"][j])
+                why = f"the paper's Tv needs a velocity threshold of {_fmt(float(ev.max()), 3)} on this run (gpnft's: {vt})"
+            elif c == "ITAE":
+                iae, itae, p_iae = m["axes"][a]["IAE"], o, paper_row["IAE"][j]
+                cen, p_cen = itae / iae, p / p_iae
+                tp = m["axes"][a]["Tp"] or 0.0
+                eps = max(p - itae * p_iae / iae, 0.0) / ((T**2 - tp**2) / 2) if T > tp else float("nan")
+                why = (
+                    f"error-weighted mean time ITAE/IAE is {_fmt(cen, 3)} s here, {_fmt(p_cen, 3)} s in the paper "
+                    f"(Tp {paper_row['Tp'][j]:g} s): a time origin {_fmt(p_cen - cen, 3)} s earlier, or a residual "
+                    f"error of {_fmt(eps, 3)} from Tp to {T:g} s, closes it"
+                )
+            else:
+                e0 = float(e[0, j])
+                ratio = o / e0 if o is not None and e0 > 0 else float("nan")
+                why = f"|δ1(0)| = {_fmt(e0, 3)} here; IAE / |δ1(0)| = {_fmt(ratio, 3)} s"
+                if r.extra.get("accel_limit"):  # bang-bang from rest: IAE >= e0 T / 2, T = 2 sqrt(e0 / A)
+                    A = r.extra["accel_limit"][j]
+                    floor_iae = _fmt(e0 * math.sqrt(e0 / A))
+                    why += f"; from rest under |a| ≤ {_fmt(A, 3)} no approach has IAE below e0·sqrt(e0/A) = {floor_iae}"
+                if r.extra.get("b_max") is not None:
+                    ks, top = _fmt(float(r.extra["ks_end"][j]), 3), _fmt(r.extra["varsigma"] + r.extra["b_max"], 3)
+                    why += (
+                        f"; k|s(T)| = {ks} against ς + b̂ ≤ {top}: the residual after C0 q' + g0 is balanced by k s,"
+                        " not rejected by the switching term (the adaptive gains grow too slowly to take it over)"
+                    )
+            lines.append(f"  - {c} {a}: paper {_fmt(p)}, here {rel}; {why}.")
+    return lines
+
+
+def readings_section(
+    title: str, paper_row: dict, readings: list[Reading], axes: list[str], tol: float
+) -> tuple[str, Reading, float]:
+    """A Markdown table of the readings with their distances to the paper's row, the closest named,
+    and the remaining gaps' reasons."""
+    horizon = float(readings[0].rollout.t[-1])
+    floor = float(readings[0].rollout.dt)
+    D = [distance(r.metrics, paper_row, axes, horizon, floor) for r in readings]
+    k = int(np.argmin(D))
+    L = [f"### {title}", "", "| reading | IAE | ITAE | Tp (s) | Tv (s) | max abs u | D |", "|---|---|---|---|---|---|---|"]
+    L.append(
+        "| paper | " + " | ".join(" / ".join(_fmt(v) for v in paper_row[c]) for c in ("IAE", "ITAE", "Tp", "Tv")) + " | – | 0 |"
+    )
+    for r, d in zip(readings, D, strict=True):
+        cells = " | ".join(_cells(r.metrics, axes, c) for c in ("IAE", "ITAE", "Tp", "Tv", "max_abs_u"))
+        L.append(f"| {r.label}{' **(closest)**' if r is readings[k] else ''} | {cells} | {d:.3f} |")
+    gaps = _gap_lines(paper_row, readings[k], axes, tol)
+    agree = [
+        f"{c} {a}" for c in ("IAE", "ITAE", "Tp", "Tv") for j, a in enumerate(axes)
+        if paper_row[c][j] is not None and readings[k].metrics["axes"][a][c] is not None
+        and abs(readings[k].metrics["axes"][a][c] / paper_row[c][j] - 1) <= tol
+    ]  # fmt: skip
+    L += ["", f"Closest: {readings[k].label} (D = {D[k]:.3f}). Agrees within {100 * tol:g} %: {', '.join(agree) or 'nothing'}."]
+    if gaps:
+        L += ["Remaining gaps:", *gaps]
+    return "\n".join(L) + "\n", readings[k], D[k]
+
+
+def rendezvous_scan(
+    load, models: dict, limits=SCAN_LIMITS, sets=SCAN_SETS, controllers=SCAN_CONTROLLERS, log=print
+) -> list[dict]:
+    """Every gain set × thrust limit × controller on the rendezvous; the GP of a set is trained once,
+    at the set's own limit (``models[set]``), and reused at every limit."""
+    rows = []
+    for name in sets:
+        for lim in limits:
+            ov = (f"plant.actuator_limit=[{lim}, {lim}, {lim}]" if lim is not None else "plant.actuator_limit=null",)
+            sc = load(name, ov)
+            for c in controllers:
+                r = run_controller(sc, make_controller(c, sc, models.get(name) if c == "gp-nfttsm" else None))
+                rows.append({"set": name, "limit": lim, "controller": c, "metrics": r.metrics})
+                log(f"   scan {name} {lim} N {c}: IAE {_cells(r.metrics, list(sc.axes), 'IAE')}")
+    return rows
+
+
+def scan_points(rows: list[dict], axes: list[str], horizon: float, floor: float) -> list[dict]:
+    """Per (set, limit): the joint distance to Table 1 over every printed IAE, ITAE, Tp, Tv cell of
+    the three controllers, each controller's distance, and the GP's IAE gain over u_wGPR per axis."""
+    pts = {}
+    for r in rows:
+        pts.setdefault((r["set"], r["limit"]), {})[r["controller"]] = r["metrics"]
+    out = []
+    for (name, lim), ms in pts.items():
+        per = {c: distance(m, TABLE1[c], axes, horizon, floor) for c, m in ms.items() if c in TABLE1}
+        n = {c: sum(p is not None for col in ("IAE", "ITAE", "Tp", "Tv") for p in TABLE1[c][col]) for c in per}
+        joint = sum(per[c] * n[c] for c in per) / sum(n.values())
+        gain = [1 - ms["gp-nfttsm"]["axes"][a]["IAE"] / ms["nfttsm"]["axes"][a]["IAE"] for a in axes]
+        out.append({"set": name, "limit": lim, "metrics": ms, "D": joint, "D_per": per, "gain": gain})
+    return out
+
+
+def paper_gain(axes_n: int = 3) -> list[float]:
+    return [1 - TABLE1["gp-nfttsm"]["IAE"][i] / TABLE1["nfttsm"]["IAE"][i] for i in range(axes_n)]
+
+
+def scan_section(points: list[dict], axes: list[str]) -> tuple[str, dict]:
+    """The scan's Markdown table and the point closest to Table 1."""
+    lim = lambda x: "none" if x is None else f"{x:g}"  # noqa: E731
+    L = [
+        "| gain set | limit (N) | controller | IAE | ITAE | Tp (s) | Tv (s) | D (row) | GP gain over u_wGPR (IAE) | D (joint) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for p in points:
+        for c, m in p["metrics"].items():
+            gain = " / ".join(f"{100 * g:.1f} %" for g in p["gain"]) if c == "gp-nfttsm" else ""
+            cells = " | ".join(_cells(m, axes, k) for k in ("IAE", "ITAE", "Tp", "Tv"))
+            d = p["D_per"].get(c, float("nan"))
+            L.append(f"| {p['set']} | {lim(p['limit'])} | {PAPER_NAMES.get(c, c)} | {cells} | {d:.3f} | {gain} | {p['D']:.3f} |")
+    best = min(points, key=lambda p: p["D"])
+    pg = " / ".join(f"{100 * g:.1f} %" for g in paper_gain(len(axes)))
+    L += [
+        "",
+        f"Closest to Table 1 jointly (D = mean |log(gpnft / paper)| over every printed IAE, ITAE, Tp and Tv cell of the "
+        f"three controllers): gain set `{best['set']}` at {lim(best['limit'])} N (D = {best['D']:.3f}). The GP's IAE gain over "
+        f"u_wGPR there: {' / '.join(f'{100 * g:.1f} %' for g in best['gain'])} (x / y / z); the paper's: {pg}.",
+    ]
+    return "\n".join(L) + "\n", best
+
+
+def rows_summary(
+    table: dict,
+    default: dict[str, dict],
+    closest: dict[str, tuple[str, dict, float]],
+    axes: list[str],
+    horizon: float,
+    floor: float,
+) -> str:
+    """One block per controller row of a paper's table: the paper's row, gpnft's default, the closest reading."""
+    L = ["| controller | source | IAE | ITAE | Tp (s) | Tv (s) | D |", "|---|---|---|---|---|---|---|"]
+    for c, row in table.items():
+        label = PAPER_NAMES.get(c, c)
+        L.append(
+            f"| {label} | paper | "
+            + " | ".join(" / ".join(_fmt(v) for v in row[k]) for k in ("IAE", "ITAE", "Tp", "Tv"))
+            + " | 0 |"
+        )
+        if c in default:
+            m = default[c]
+            L.append(
+                f"| {label} | gpnft default | "
+                + " | ".join(_cells(m, axes, k) for k in ("IAE", "ITAE", "Tp", "Tv"))
+                + f" | {distance(m, row, axes, horizon, floor):.3f} |"
+            )
+        if c in closest:
+            name, m, d = closest[c]
+            L.append(
+                f"| {label} | closest: {name} | "
+                + " | ".join(_cells(m, axes, k) for k in ("IAE", "ITAE", "Tp", "Tv"))
+                + f" | {d:.3f} |"
+            )
+    return "\n".join(L) + "\n"
+
+
+def readings_report(results: dict, scenarios: dict, models: dict, load, stages: Stages, out: Path, log, progress_factory) -> str:
+    """The report's section on the readings tried (arm: (25)'s initial state, (41)'s factor, gains and
+    limits, (42)'s adaptive laws) and the rendezvous' thrust-limit scan with both gain sets; for every
+    row of Tables 1 and 2 the paper's numbers, gpnft's default, the closest reading and its gaps."""
+    arm_axes, rdv_axes = list(scenarios["arm"].axes), list(scenarios["rendezvous"].axes)
+    tol = AGREE_TOL
+    secs, closest2 = [], {}
+    for key, ctrl, table, model in (
+        ("gp-nfttsm", "gp-nfttsm", READINGS_25, models["arm"]),
+        ("eso-ntsm", "eso-ntsm", READINGS_41, None),
+        ("anftsm", "anftsm", READINGS_42, None),
+    ):
+        rs = stages.run(
+            f"arm: readings of {PAPER_NAMES[key]}", lambda c=ctrl, t=table, m=model: run_readings(load, "arm", c, t, m)
+        )
+        text, best, d = readings_section(f"{PAPER_NAMES[key]}, Table 2", TABLE2[key], rs, arm_axes, tol)
+        secs.append(text)
+        closest2[key] = (best.label, best.metrics, d)
+    scan_models = {SCAN_SETS[0]: models["rendezvous"]}
+    for name in SCAN_SETS[1:]:
+        scan_models[name] = _pipeline(load(name), out, stages, log, progress_factory)
+    rows = stages.run("rendezvous: thrust-limit scan", lambda: rendezvous_scan(load, scan_models, log=log))
+    sc = scenarios["rendezvous"]
+    horizon, floor = sc.simulation.duration, sc.simulation.dt
+    points = scan_points(rows, rdv_axes, horizon, floor)
+    scan_text, best = scan_section(points, rdv_axes)
+    lim = best["limit"]
+    ov = (f"plant.actuator_limit=[{lim}, {lim}, {lim}]" if lim is not None else "plant.actuator_limit=null",)
+    bsc = load(best["set"], ov)
+    mass = bsc.plant.truth.get("mass")
+    gaps1, closest1 = [], {}
+    for c in SCAN_CONTROLLERS:
+        r = run_controller(bsc, make_controller(c, bsc, scan_models[best["set"]] if c == "gp-nfttsm" else None))
+        extra = {"accel_limit": [v / mass for v in bsc.plant.actuator_limit]} if bsc.plant.actuator_limit and mass else {}
+        reading = Reading(f"{best['set']}, {'no limit' if lim is None else f'{lim:g} N'}", r.metrics, r.rollout, extra)
+        d = distance(r.metrics, TABLE1[c], rdv_axes, horizon, floor)
+        closest1[c] = (reading.label, r.metrics, d)
+        g = _gap_lines(TABLE1[c], reading, rdv_axes, tol)
+        gaps1 += [f"- {PAPER_NAMES[c]} at the closest point: " + (f"{len(g)} gap(s)" if g else "agrees within the tolerance"), *g]
+    arm_h, arm_f = scenarios["arm"].simulation.duration, scenarios["arm"].simulation.dt
+    limits = ", ".join("none" if x is None else f"{x:g} N" for x in SCAN_LIMITS)
+    L = [
+        "## Readings tried and the closest reproduction",
+        "",
+        f'D = mean |log(gpnft / paper)| over the paper\'s printed IAE, ITAE, Tp and Tv cells of a row ("never" counts as the '
+        f"horizon); a cell agrees when it is within {100 * tol:g} % of the paper's. The readings are documented in "
+        "docs/theory.md (#baseline-41, #baseline-42, #rendezvous); every number below comes from this run.",
+        "",
+        "### Every row of Tables 1 and 2",
+        "",
+        "Table 2 (arm, j1 / j2):",
+        "",
+        rows_summary(TABLE2, results["arm"], closest2, arm_axes, arm_h, arm_f),
+        "Table 1 (rendezvous, x / y / z; the closest point of the thrust-limit scan below):",
+        "",
+        rows_summary(TABLE1, results["rendezvous"], closest1, rdv_axes, horizon, floor),
+        *secs,
+        "### Rendezvous: thrust limit × gain set (Table 1)",
+        "",
+        f"The GP of each gain set is collected and trained once at the set's own limit and reused at every limit "
+        f"(Algorithm 1's rollouts depend on the limit). Limits: {limits}.",
+        "",
+        scan_text,
+        "Remaining gaps at the closest point:",
+        "",
+        *gaps1,
+        "",
+    ]
+    return "\n".join(L)
