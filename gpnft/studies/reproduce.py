@@ -523,11 +523,15 @@ def _gap_lines(paper_row: dict, r: Reading, axes: list[str], tol: float) -> list
                 cen, p_cen = itae / iae, p / p_iae
                 tp = m["axes"][a]["Tp"] or 0.0
                 eps = max(p - itae * p_iae / iae, 0.0) / ((T**2 - tp**2) / 2) if T > tp else float("nan")
-                why = (
-                    f"error-weighted mean time ITAE/IAE is {_fmt(cen, 3)} s here, {_fmt(p_cen, 3)} s in the paper "
-                    f"(Tp {paper_row['Tp'][j]:g} s): a time origin {_fmt(p_cen - cen, 3)} s earlier, or a residual "
-                    f"error of {_fmt(eps, 3)} from Tp to {T:g} s, closes it"
-                )
+                head = f"the error's mean time ITAE/IAE is {_fmt(cen, 3)} s here, {_fmt(p_cen, 3)} s in the paper"
+                if p_cen > cen:
+                    why = (
+                        f"{head} (Tp {paper_row['Tp'][j]:g} s): the paper's error weighs later; a time origin "
+                        f"{_fmt(p_cen - cen, 3)} s before the error's start, or a residual error of {_fmt(eps, 3)} from Tp "
+                        f"to {T:g} s (this run's shape at the paper's IAE), would close it"
+                    )
+                else:
+                    why = f"{head}: this run's error lingers longer than the paper's"
             else:
                 e0 = float(e[0, j])
                 ratio = o / e0 if o is not None and e0 > 0 else float("nan")
@@ -536,6 +540,12 @@ def _gap_lines(paper_row: dict, r: Reading, axes: list[str], tol: float) -> list
                     A = r.extra["accel_limit"][j]
                     floor_iae = _fmt(e0 * math.sqrt(e0 / A))
                     why += f"; from rest under |a| ≤ {_fmt(A, 3)} no approach has IAE below e0·sqrt(e0/A) = {floor_iae}"
+                    if o is not None and p < o:
+                        need = e0**3 / p**2  # the |a| whose bang-bang IAE is the paper's
+                        mass = r.extra.get("mass")
+                        why += f"; the paper's IAE needs |a| ≥ e0³/IAE² = {_fmt(need, 3)}" + (
+                            f" ({_fmt(need * mass, 3)} N on {_fmt(mass)} kg)" if mass else ""
+                        )
                 if r.extra.get("b_max") is not None:
                     ks, top = _fmt(float(r.extra["ks_end"][j]), 3), _fmt(r.extra["varsigma"] + r.extra["b_max"], 3)
                     why += (
@@ -568,7 +578,11 @@ def readings_section(
         if paper_row[c][j] is not None and readings[k].metrics["axes"][a][c] is not None
         and abs(readings[k].metrics["axes"][a][c] / paper_row[c][j] - 1) <= tol
     ]  # fmt: skip
-    L += ["", f"Closest: {readings[k].label} (D = {D[k]:.3f}). Agrees within {100 * tol:g} %: {', '.join(agree) or 'nothing'}."]
+    spread = f" D over the readings: {min(D):.3f} to {max(D):.3f}." if len(D) > 1 else ""
+    L += [
+        "",
+        f"Closest: {readings[k].label} (D = {D[k]:.3f}).{spread} Agrees within {100 * tol:g} %: {', '.join(agree) or 'nothing'}.",
+    ]
     if gaps:
         L += ["Remaining gaps:", *gaps]
     return "\n".join(L) + "\n", readings[k], D[k]
@@ -601,9 +615,10 @@ def scan_points(rows: list[dict], axes: list[str], horizon: float, floor: float)
     for (name, lim), ms in pts.items():
         per = {c: distance(m, TABLE1[c], axes, horizon, floor) for c, m in ms.items() if c in TABLE1}
         n = {c: sum(p is not None for col in ("IAE", "ITAE", "Tp", "Tv") for p in TABLE1[c][col]) for c in per}
-        joint = sum(per[c] * n[c] for c in per) / sum(n.values())
+        bad = sorted({m["status"] for m in ms.values() if m.get("status", "ok") != "ok"})
+        joint = sum(per[c] * n[c] for c in per) / sum(n.values()) if not bad else math.inf  # a diverged run matches nothing
         gain = [1 - ms["gp-nfttsm"]["axes"][a]["IAE"] / ms["nfttsm"]["axes"][a]["IAE"] for a in axes]
-        out.append({"set": name, "limit": lim, "metrics": ms, "D": joint, "D_per": per, "gain": gain})
+        out.append({"set": name, "limit": lim, "metrics": ms, "D": joint, "D_per": per, "gain": gain, "status": bad})
     return out
 
 
@@ -623,14 +638,25 @@ def scan_section(points: list[dict], axes: list[str]) -> tuple[str, dict]:
             gain = " / ".join(f"{100 * g:.1f} %" for g in p["gain"]) if c == "gp-nfttsm" else ""
             cells = " | ".join(_cells(m, axes, k) for k in ("IAE", "ITAE", "Tp", "Tv"))
             d = p["D_per"].get(c, float("nan"))
+            status = m.get("status", "ok")
+            if status != "ok":
+                cells += f" ({status.split(':')[0]})"
             L.append(f"| {p['set']} | {lim(p['limit'])} | {PAPER_NAMES.get(c, c)} | {cells} | {d:.3f} | {gain} | {p['D']:.3f} |")
     best = min(points, key=lambda p: p["D"])
+    ok = [p for p in points if not p["status"]]
+    per_row = {c: min(ok, key=lambda p, c=c: p["D_per"][c]) for c in (ok[0]["D_per"] if ok else {})}
     pg = " / ".join(f"{100 * g:.1f} %" for g in paper_gain(len(axes)))
     L += [
         "",
         f"Closest to Table 1 jointly (D = mean |log(gpnft / paper)| over every printed IAE, ITAE, Tp and Tv cell of the "
         f"three controllers): gain set `{best['set']}` at {lim(best['limit'])} N (D = {best['D']:.3f}). The GP's IAE gain over "
-        f"u_wGPR there: {' / '.join(f'{100 * g:.1f} %' for g in best['gain'])} (x / y / z); the paper's: {pg}.",
+        f"u_wGPR there: {' / '.join(f'{100 * g:.1f} %' for g in best['gain'])} (x / y / z); the paper's: {pg}. "
+        f"Over all points the GP's IAE gain is at most {100 * max(g for p in ok for g in p['gain']):.1f} %. "
+        "Closest point of each row alone: "
+        + "; ".join(
+            f"{PAPER_NAMES.get(c, c)} {p['set']} at {lim(p['limit'])} N (D = {p['D_per'][c]:.3f})" for c, p in per_row.items()
+        )
+        + (". A diverged run (status in the row) matches nothing (D = inf)." if any(p["status"] for p in points) else "."),
     ]
     return "\n".join(L) + "\n", best
 
@@ -702,7 +728,11 @@ def readings_report(results: dict, scenarios: dict, models: dict, load, stages: 
     gaps1, closest1 = [], {}
     for c in SCAN_CONTROLLERS:
         r = run_controller(bsc, make_controller(c, bsc, scan_models[best["set"]] if c == "gp-nfttsm" else None))
-        extra = {"accel_limit": [v / mass for v in bsc.plant.actuator_limit]} if bsc.plant.actuator_limit and mass else {}
+        extra = (
+            {"accel_limit": [v / mass for v in bsc.plant.actuator_limit], "mass": mass}
+            if bsc.plant.actuator_limit and mass
+            else {}
+        )
         reading = Reading(f"{best['set']}, {'no limit' if lim is None else f'{lim:g} N'}", r.metrics, r.rollout, extra)
         d = distance(r.metrics, TABLE1[c], rdv_axes, horizon, floor)
         closest1[c] = (reading.label, r.metrics, d)
