@@ -508,7 +508,9 @@ def _gap_lines(paper_row: dict, r: Reading, axes: list[str], tol: float) -> list
             if p is None or (o is not None and abs(o / p - 1) <= tol):
                 continue
             rel = "never" if o is None else f"{_fmt(o)} ({100 * (o / p - 1):+.0f} %)"
-            if c == "Tp":
+            if c in ("Tp", "Tv") and not np.any(t >= p):
+                why = f"the paper's {c} lies beyond this run's horizon of {T:g} s"
+            elif c == "Tp":
                 after = e[t >= p, j]
                 why = (
                     f"on this run |δ1| stays below {_fmt(float(after.max()), 3)} after the paper's {p:g} s: "
