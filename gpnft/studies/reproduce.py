@@ -467,6 +467,11 @@ def distance(m: dict, paper_row: dict, axes: list[str], horizon: float, floor: f
     return sum(vals) / len(vals)
 
 
+def _cell_text(text: str) -> str:
+    """Text for a Markdown table cell: its pipes (|δ2| in a reading's name) escaped."""
+    return text.replace("|", "\\|")
+
+
 def _cells(m: dict, axes: list[str], col: str) -> str:
     return " / ".join("never" if m["axes"][a][col] is None else _fmt(m["axes"][a][col]) for a in axes)
 
@@ -573,7 +578,7 @@ def readings_section(
     )
     for r, d in zip(readings, D, strict=True):
         cells = " | ".join(_cells(r.metrics, axes, c) for c in ("IAE", "ITAE", "Tp", "Tv", "max_abs_u"))
-        L.append(f"| {r.label}{' **(closest)**' if r is readings[k] else ''} | {cells} | {d:.3f} |")
+        L.append(f"| {_cell_text(r.label)}{' **(closest)**' if r is readings[k] else ''} | {cells} | {d:.3f} |")
     gaps = _gap_lines(paper_row, readings[k], axes, tol)
     agree = [
         f"{c} {a}" for c in ("IAE", "ITAE", "Tp", "Tv") for j, a in enumerate(axes)
@@ -690,7 +695,7 @@ def rows_summary(
         if c in closest:
             name, m, d = closest[c]
             L.append(
-                f"| {label} | closest: {name} | "
+                f"| {label} | closest: {_cell_text(name)} | "
                 + " | ".join(_cells(m, axes, k) for k in ("IAE", "ITAE", "Tp", "Tv"))
                 + f" | {d:.3f} |"
             )
