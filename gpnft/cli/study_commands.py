@@ -18,6 +18,9 @@ def reproduce(
     robustness: bool = typer.Option(True, "--robustness/--no-robustness", help="Also run the robustness scenarios"),
     quick: bool = typer.Option(False, "--quick", help="Smoke test: 1/10 of each horizon, <= 100 training points, one round"),
     arm7: bool = typer.Option(True, "--arm7/--no-arm7", help="Also run the 7-DoF MJCF arm (scenario arm7)"),
+    readings: bool = typer.Option(
+        True, "--readings/--no-readings", help="Also run the readings of (41), (42) and the rendezvous scan"
+    ),
     quiet: bool = typer.Option(False, "--quiet", "-q"),
 ) -> None:
     """From nothing: collect -> train -> compare for both benchmarks; writes OUT/report.md."""
@@ -34,6 +37,7 @@ def reproduce(
             robustness=robustness,
             quick=quick,
             arm7=arm7,
+            readings=readings,
         )
     except GpnftError as exc:
         _fail(str(exc))
