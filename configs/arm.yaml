@@ -75,7 +75,8 @@ controllers:
 gp:
   features: [qdd, qd, q, t] # the paper uses [qdd, qd, q]; t lets the GP separate u_d(t) (README)
   ard: true
-  restarts: 0
+  restarts: 0               # one ML-II start: on this arm's 7 inputs 5 starts reach one optimum (log ML spread
+                            # < 2, benchmarks/bench_restarts.py) and restarts only add time (docs/gp-speed.md)
   max_points: 1005
   noise_floor: 1.0e-6
   variance_every: 1

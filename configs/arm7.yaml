@@ -77,6 +77,8 @@ controllers:
 gp:
   features: [qdd, qd, q, t] # 3n + 1 = 22 inputs
   ard: true
+  restarts: 2               # ML-II from 3 starts (warm, median heuristic, one seeded random), the best log ML
+                            # on every fitting point kept: with 22 ARD inputs one start is a lottery (docs/gp-speed.md)
   max_points: 1005
   variance_every: 10        # the offline variance every 10 steps (the online part's every step)
   size: 30                  # inducing points per output of the offline prior: with online learning 30 do as well

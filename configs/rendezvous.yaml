@@ -76,7 +76,7 @@ controllers:
 gp:
   features: [qdd, qd, q, t]
   ard: true
-  restarts: 0
+  restarts: 0               # one ML-II start, as the arm (configs/arm.yaml); the reproduction's numbers stand
   max_points: 1005
   noise_floor: 1.0e-6
   variance_every: 1

@@ -269,7 +269,8 @@ class GPConfig:
     features: list[str] = field(default_factory=lambda: ["qdd", "qd", "q"])
     phase_periods: Vec | None = field(default=None, metadata={"per_axis": False, "check": positive})
     ard: bool = False
-    restarts: int = field(default=0, metadata=_check(within(0, 100, lo_open=False)))
+    # ML-II starts beyond the first (gpnft/gp/multistart.py); 2 chosen on the zoo of published arms (docs/gp-speed.md)
+    restarts: int = field(default=2, metadata=_check(within(0, 100, lo_open=False)))
     max_points: int = field(default=1005, metadata=_check(within(2, MAX_GP_POINTS, lo_open=False)))
     noise_floor: float = field(default=1e-6, metadata=_check(within(0.0, 1.0)))  # standardised units
     variance_every: int = field(default=1, metadata=_check(within(1, 1_000_000_000, lo_open=False)))
