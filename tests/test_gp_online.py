@@ -228,3 +228,17 @@ def test_units_of_d_scale_the_online_variance_never_the_mean(model, prior):
 def test_online_units_are_checked():
     with pytest.raises(DataError, match=r"^<memory>: gp.online_units must be one of output, physical, got 'si'$"):
         OnlineGP(None, *LAYOUT, units="si")
+
+
+def test_a_cold_start_keeps_its_learnt_unit_of_d_through_a_file(model, tmp_path):
+    """The unit learnt from the labels is saved beside the weights and is the next run's (fixed) unit."""
+    K = 20
+    raws, H, us, qdds = steps(K)
+    gp = online(model, prior=False)
+    feed(gp, raws, H, us, qdds)
+    X, Y = labelled(raws, H, us, qdds, K)
+    np.testing.assert_allclose(gp.info()["unit"], np.sqrt(np.mean(Y**2, axis=0)), rtol=1e-12)  # lam = 1: 1/k weights
+    back = load_online(save_online(gp, tmp_path / "cold.npz"))
+    assert back.units == "output" and not back.unit_from_labels
+    np.testing.assert_allclose(back.unit, gp.info()["unit"], rtol=1e-15)
+    np.testing.assert_allclose(back.predict(X[:3])[1], gp.predict(X[:3])[1], rtol=1e-10)
