@@ -17,6 +17,7 @@ LAYERS = [
     ("config", {"gpnft.config"}),
     ("controllers", {"gpnft.controllers"}),
     ("plants and gp", {"gpnft.plants", "gpnft.gp"}),
+    ("catalogue", {"gpnft.catalogue"}),  # imports every built-in family
     ("sim", {"gpnft.sim"}),
     ("recording", {"gpnft.recording"}),
     ("studies", {"gpnft.studies"}),
@@ -122,6 +123,53 @@ def test_imports_go_down_the_layers():
         if layer_of(t) > layer_of(m)
     ]
     assert bad == []
+
+
+def loads_by_name(name: str, path: Path) -> set[str]:
+    """The modules ``name`` loads with ``importlib.import_module`` of an absolute name: a string, a
+    module-level string constant, or an f-string's constant start (``f"gpnft.controllers.{m}"``: its package)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    constants = {
+        t.id: node.value.value
+        for node in tree.body
+        if isinstance(node, (ast.Assign, ast.AnnAssign)) and isinstance(node.value, ast.Constant)
+        for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
+        if isinstance(t, ast.Name) and isinstance(node.value.value, str)
+    }
+    out = set()
+    for node in ast.walk(tree):
+        if not (isinstance(node, ast.Call) and node.args):
+            continue
+        f = node.func
+        if (f.attr if isinstance(f, ast.Attribute) else getattr(f, "id", None)) != "import_module":
+            continue
+        arg = node.args[0]
+        if isinstance(arg, ast.Constant):
+            target = arg.value
+        elif isinstance(arg, ast.Name):
+            target = constants.get(arg.id, "?")
+        elif isinstance(arg, ast.JoinedStr) and arg.values and isinstance(arg.values[0], ast.Constant):
+            target = arg.values[0].value.rstrip(".")
+        else:
+            target = "?"
+        assert target != "?", f"{name}: import_module of a name this test cannot read"
+        if not target.startswith("."):  # relative: the facade's own names, not part of the graph
+            out.add(target)
+    return out
+
+
+def test_the_one_load_by_name_that_runs_up():
+    """The configuration layer's registries load the built-in families by name when first read
+    (gpnft/config/registries.py): an arrow no import statement shows. It is the only one running up."""
+    known = set(modules())
+    up = sorted(
+        f"{m} -> {t}"
+        for m, p in modules().items()
+        if m != "gpnft"
+        for t in loads_by_name(m, p)
+        if t in known and layer_of(t) > layer_of(m)
+    )
+    assert up == ["gpnft.config.registries -> gpnft.catalogue"]
 
 
 def test_every_module_imports_alone():

@@ -94,7 +94,6 @@ def schema(
     from ..controllers.registry import annotate_schema
     from ..files import check_output_file, write_text
     from ..gp import methods
-    from ..plants import kinds  # noqa: F401 - registers the plant kinds the schema lists
 
     text = json.dumps(methods.annotate_schema(annotate_schema(scenario_schema())), indent=2) + "\n"
     if out is None:

@@ -115,7 +115,7 @@ def scenario_schema() -> dict:
     if "$ref" not in body:
         defs["Scenario"] = body
     kind = defs.get("PlantConfig", {}).get("properties", {}).get("kind")
-    if kind is not None and config.PLANT_SECTIONS:  # the plant kinds as gpnft/plants/kinds.py declares them
+    if kind is not None and config.PLANT_SECTIONS:  # the plant kinds as registered (the built-ins loaded when read)
         kind.pop("type", None)
         kind["enum"] = list(config.PLANT_SECTIONS)
         kind["description"] = "; ".join(f"{k}: {d}" for k, (_, _, d) in config.PLANT_SECTIONS.items())

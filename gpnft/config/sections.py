@@ -29,6 +29,7 @@ from .checks import (
 from .checks import check as _check
 from .convert import build
 from .formula import Formula
+from .registries import Catalogue
 
 Vec = list[float]
 
@@ -116,13 +117,14 @@ class MjcfNominal:
 
 
 # the plant kinds' sections, declared once in gpnft/plants/kinds.py (which registers them here):
-# kind -> (plant.truth class, plant.nominal class, one-line description)
-PLANT_SECTIONS: dict[str, tuple[type, type, str]] = {}
+# kind -> (plant.truth class, plant.nominal class, one-line description). Its first read imports
+# the built-in families (gpnft/config/registries.py), so the configuration layer alone knows them.
+PLANT_SECTIONS: Catalogue = Catalogue("plant kinds")
 
 
 def register_plant_sections(kind: str, truth: type, nominal: type, description: str) -> None:
     """Declare a plant kind's ``plant.truth`` and ``plant.nominal`` sections (gpnft/plants/kinds.py)."""
-    PLANT_SECTIONS[kind] = (truth, nominal, description)
+    PLANT_SECTIONS.register(kind, (truth, nominal, description))
 
 
 @dataclass(frozen=True)
@@ -301,7 +303,9 @@ class CollectConfig:
     samples: int = field(default=1005, metadata=_check(within(2, MAX_SAMPLES, lo_open=False)))
     strategy: Literal["rollout", "uniform"] = "rollout"
     seed: int = field(default=0, metadata=_check(within(0, MAX_SEED, lo_open=False)))
-    controller: Literal["nfttsm", "pid", "gp-nfttsm"] = "nfttsm"
+    # the data-collection controller: a name of gpnft/controllers/registry.py (or of controllers.combinations),
+    # checked by the full load (gpnft/plants/scenario.py), the registry sitting above this layer
+    controller: str = "nfttsm"
     rounds: int = field(default=1, metadata=_check(within(0, 20)))
     q_range: list[Vec] | None = field(default=None, metadata=_check(magnitude(MAX_STATE)))
     qd_range: list[Vec] | None = field(default=None, metadata=_check(magnitude(MAX_STATE)))

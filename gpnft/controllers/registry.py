@@ -17,12 +17,13 @@ these tables. A controller that is not a law × estimator pair registers a facto
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..errors import GpnftError
+from ..config.registries import Names
+from ..errors import ConfigError, GpnftError
 
 
 def _cls(module: str, name: str) -> Callable:
@@ -39,7 +40,7 @@ class Law:
     section: str
     factory: Callable[[Any, Any, str], Any]
     knobs: dict[str, tuple[str, ...]]  # knob -> fields of the section, scaled together (the first is the default)
-    estimators: tuple[str, ...]
+    estimators: Sequence[str]  # the names it takes; ALL_ESTIMATORS: every estimator registered, now or later
     description: str
 
 
@@ -76,6 +77,9 @@ class ControllerSpec:
 LAWS: dict[str, Law] = {}
 ESTIMATORS: dict[str, EstimatorKind] = {}
 CONTROLLERS: dict[str, ControllerSpec] = {}
+# live views of the names (a name registered later is in them): never a copy taken at import
+ALL_ESTIMATORS = Names(ESTIMATORS)
+CONTROLLER_NAMES = Names(CONTROLLERS)
 
 
 def register_law(law: Law) -> Law:
@@ -103,8 +107,9 @@ def unregister(name: str) -> None:
 def _check_pair(law: str | None, estimator: str, what: str) -> None:
     if law not in LAWS:
         raise GpnftError(f"{what}: unknown law {law!r} (allowed: {', '.join(LAWS)})")
-    if estimator not in LAWS[law].estimators:
-        raise GpnftError(f"{what}: law {law!r} takes the estimators {', '.join(LAWS[law].estimators)}, not {estimator!r}")
+    takes = LAWS[law].estimators
+    if estimator not in takes:
+        raise GpnftError(f"{what}: law {law!r} takes the estimators {', '.join(takes)}, not {estimator!r}")
 
 
 # ----------------------------------------------------------------------------- lookups
@@ -133,9 +138,14 @@ def lookup(name: str, scenario=None) -> ControllerSpec:
 
 
 def check_combinations(scenario) -> None:
-    """Every ``controllers.combinations`` entry names a known law and an estimator it takes, and no preset."""
+    """Every ``controllers.combinations`` entry names a known law and an estimator it takes, and no preset;
+    ``collect.controller`` names a controller."""
     for name in getattr(scenario.controllers, "combinations", None) or {}:
         lookup(name, scenario)
+    collect = getattr(scenario, "collect", None)
+    if collect is not None and collect.controller not in names(scenario):
+        allowed = ", ".join(map(repr, names(scenario)))
+        raise ConfigError(scenario.source, "collect.controller", f"got {collect.controller!r}, allowed: {allowed}")
 
 
 def sections(spec: ControllerSpec) -> tuple[str, ...]:
@@ -213,6 +223,9 @@ def annotate_schema(schema: dict) -> dict:
             for field_name, names_ in (("law", list(LAWS)), ("estimator", list(ESTIMATORS))):
                 if field_name in props:
                     props[field_name] = {"title": field_name, "enum": names_}
+        if name.split(".")[0] == "CollectConfig" and "controller" in d.get("properties", {}):
+            prop = d["properties"]["controller"]  # a registered name, or one of the file's controllers.combinations
+            prop["description"] = "a controller: " + help_text()
     return schema
 
 
@@ -253,8 +266,6 @@ for _k in (
     EstimatorKind("gp+eso", _eso, True, ("eso_ntsm",), "GP mean plus an ESO on the GP's residual d - μ_GP"),
 ):
     register_estimator(_k)
-
-ALL_ESTIMATORS = tuple(ESTIMATORS)
 
 
 # ----------------------------------------------------------------------------- the laws

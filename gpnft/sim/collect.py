@@ -174,7 +174,7 @@ def collect(
     The first intermediate training starts from ``warm_start`` (``gpnft.gp.exact.warm_start_of`` of
     another model) when given, every other one from the cold start.
     """
-    from ..controllers import NFTTSM
+    from ..controllers.registry import build
     from ..gp.exact import warm_start_of
     from ..gp.methods import offline_predictor
     from .runner import make_controller
@@ -193,7 +193,8 @@ def collect(
             log(f"round {r}: training an intermediate GP on {len(ds.X)} points")
             gp = train_intermediate(sc, ds, seed, log, warm_start=warm_start if r == 2 else None)
             warm = warm_start_of(gp)
-            ctrl = NFTTSM(sc.controllers.nfttsm, compensator=offline_predictor(sc, gp), name="gp-nfttsm")
+            # gp-nfttsm as the registry declares it, on the intermediate GP's offline predictor
+            ctrl = build("gp-nfttsm", sc, gp, make_gp=lambda s, model, name: offline_predictor(s, model))
             ds = collect_rollout(sc, samples, seed, ctrl, progress=bar(steps, f"round {r} (gp-nfttsm)"))
             history.append("gp-nfttsm")
         ds.meta["rounds"] = history
