@@ -15,8 +15,8 @@ import pytest
 
 import gpnft
 from gpnft.config import read_raw
-from gpnft.config.schema import scenario_schema
 from gpnft.config.scenarios import resolve
+from gpnft.config.schema import scenario_schema
 from gpnft.controllers import CONTROLLER_NAMES, registry
 from gpnft.controllers.estimators import NoEstimate
 from gpnft.controllers.registry import ALL_ESTIMATORS, ControllerSpec, EstimatorKind, register, register_estimator, unregister
@@ -76,9 +76,10 @@ def _with_combination(law: str, name: str = "my-half", *extra: str):
 
 def test_a_later_estimator_is_in_the_live_names(half_previous):
     assert "half-previous" in ALL_ESTIMATORS and ALL_ESTIMATORS[-1] == "half-previous"
-    assert "half-previous" in registry.annotate_schema(scenario_schema())["definitions"]["CombinationConfig"]["properties"][
-        "estimator"
-    ]["enum"]
+    assert (
+        "half-previous"
+        in registry.annotate_schema(scenario_schema())["definitions"]["CombinationConfig"]["properties"]["estimator"]["enum"]
+    )
 
 
 def test_every_law_that_takes_all_estimators_accepts_a_later_one(half_previous):
@@ -90,7 +91,8 @@ def test_every_law_that_takes_all_estimators_accepts_a_later_one(half_previous):
             spec = registry.lookup("my-half", sc)
             assert (spec.law, spec.estimator) == (name, "half-previous")
         else:  # a law with a fixed list keeps refusing it, with the names it takes
-            with pytest.raises(GpnftError, match=rf"law '{name}' takes the estimators {', '.join(law.estimators)}, not 'half-previous'"):
+            refused = rf"law '{name}' takes the estimators {', '.join(law.estimators)}, not 'half-previous'"
+            with pytest.raises(GpnftError, match=refused):
                 _with_combination(name)
 
 
@@ -156,7 +158,12 @@ def test_parse_scenario_alone_knows_every_plant_kind():
 def test_an_unknown_kind_lists_the_kinds_in_a_fresh_interpreter():
     data, _ = read_raw(resolve("arm"))
     data["plant"]["kind"] = "nope"
-    code = "import json, sys\nfrom gpnft import config\ntry:\n    config.parse_scenario(json.loads(sys.stdin.read()))\nexcept Exception as exc:\n    print(exc)\n"
-    r = subprocess.run([sys.executable, "-c", code], input=json.dumps(data), capture_output=True, text=True, cwd=ROOT, check=False)
+    code = (
+        "import json, sys\nfrom gpnft import config\n"
+        "try:\n    config.parse_scenario(json.loads(sys.stdin.read()))\nexcept Exception as exc:\n    print(exc)\n"
+    )
+    r = subprocess.run(
+        [sys.executable, "-c", code], input=json.dumps(data), capture_output=True, text=True, cwd=ROOT, check=False
+    )
     assert r.returncode == 0, r.stderr[-2000:]
     assert "field 'plant.kind': got 'nope', allowed: 'two_link_arm', 'cw_chaser', 'mjcf'" in r.stdout
