@@ -27,7 +27,11 @@ BUILTINS = "gpnft.catalogue"  # imports every built-in family (its registrations
 
 
 def load_builtins() -> None:
-    """Import :data:`BUILTINS` (once; a no-op afterwards, and while it is being imported)."""
+    """Import :data:`BUILTINS`: done once; afterwards a lookup in ``sys.modules`` (under a microsecond).
+
+    Python's import lock makes it right from any thread: another thread waits for the import to
+    finish, and inside the import itself (a family registering) it returns at once.
+    """
     importlib.import_module(BUILTINS)
 
 
@@ -78,16 +82,9 @@ class Catalogue(MutableMapping):
     def __init__(self, what: str):
         self.what = what
         self._items: dict[str, Any] = {}
-        self._loaded = False
 
     def _load(self) -> dict[str, Any]:
-        if not self._loaded:
-            self._loaded = True
-            try:
-                load_builtins()
-            except BaseException:
-                self._loaded = False
-                raise
+        load_builtins()
         return self._items
 
     def register(self, name: str, value: Any) -> None:
