@@ -202,7 +202,9 @@ class Runner:
             raise KeyboardInterrupt
         env = dict(os.environ, PYTHONPATH=str(self.tree))
         t0 = time.perf_counter()
-        proc = subprocess.Popen([sys.executable, "-m", "gpnft", *args], env=env, text=True,
+        # cwd = the tree: `python -m` puts the working directory before PYTHONPATH on sys.path, so a gpnft/ folder
+        # where the script was started (another checkout) would otherwise be imported instead of the tree's
+        proc = subprocess.Popen([sys.executable, "-m", "gpnft", *args], env=env, text=True, cwd=self.tree,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
         self.live.add(proc)
         try:

@@ -195,3 +195,17 @@ def test_unknown_model_is_one_error_line(capsys):
         _zoo().parse(["--models", "ur5e_robosuite,nope"])
     assert exc.value.code == 2
     assert "--models: unknown nope" in capsys.readouterr().err
+
+
+def test_the_runner_imports_the_tree_it_names_not_the_working_directorys(tmp_path, monkeypatch):
+    """--baseline runs another checkout's code: started from a checkout (a gpnft/ folder in the working directory),
+    each command must still import the tree it names (python -m puts the working directory first on sys.path)."""
+    stub = tmp_path / "tree" / "gpnft"
+    stub.mkdir(parents=True)
+    (stub / "__init__.py").write_text("")
+    (stub / "__main__.py").write_text("import sys, pathlib\npathlib.Path(sys.argv[1]).write_text(__file__)\n")
+    monkeypatch.chdir(ROOT)  # holds the real gpnft/
+    runner = _zoo().Runner(tmp_path / "tree", tmp_path / "work", [], None, lambda _s: None)
+    marker = tmp_path / "ran"
+    runner.gpnft(str(marker))
+    assert marker.read_text() == str(stub / "__main__.py")
