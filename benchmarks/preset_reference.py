@@ -1,12 +1,19 @@
 """Write (or check) the reference outputs of every controller preset on a short horizon.
 
     PYTHONPATH=<checkout> python benchmarks/preset_reference.py write tests/assets/preset_reference.npz
+    PYTHONPATH=<checkout> python benchmarks/preset_reference.py rerun tests/assets/preset_reference.npz
     PYTHONPATH=<checkout> python benchmarks/preset_reference.py check tests/assets/preset_reference.npz
 
 Run ``write`` on a checkout from before the law x estimator split: tests/test_presets.py then
-compares every preset of the current code with those arrays bit for bit. Uses only the public
-``gpnft`` API, so it runs on both layouts. The GP preset uses a small model trained here on 120
-points (stored beside the arrays), exact, sparse and online.
+compares every preset of the current code with those arrays. Uses only the public ``gpnft`` API, so it
+runs on both layouts. The GP preset uses a small model trained here on 120 points (stored beside the
+arrays), exact, sparse and online. ``rerun`` writes the arrays again with the stored models (no
+training): how the reference is remade in another environment. The arrays are bit for bit only in the
+environment that wrote them, so record it beside them (tests/_golden.py) in the same venv:
+
+    git archive 46b1828 | tar -x -C /tmp/pre-split   # the last commit before the split
+    PYTHONPATH=/tmp/pre-split python benchmarks/preset_reference.py rerun tests/assets/preset_reference.npz
+    python -m tests._golden tests/assets/preset_reference.npz "NOTE"
 """
 
 from __future__ import annotations
@@ -58,6 +65,9 @@ def main(argv: list[str]) -> int:
     if mode == "write":
         for scen in SCENARIOS:
             train(scen, model_path(out, scen))
+        np.savez_compressed(out, **runs(out))
+        return 0
+    if mode == "rerun":
         np.savez_compressed(out, **runs(out))
         return 0
     ref = np.load(out)

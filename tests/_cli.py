@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import traceback
 from pathlib import Path
 
@@ -39,3 +40,11 @@ def files_under(root: Path) -> set[str]:
 def part_files(root: Path) -> list[Path]:
     """Temporary files of atomic writes left behind (there must never be any)."""
     return sorted(Path(root).rglob("*.part"))
+
+
+def sigint_default() -> None:
+    """``preexec_fn`` of every child a test sends SIGINT: SIGINT at its default in the child, whatever the
+    test run inherited. A process started with SIGINT ignored (``nohup``, ``cmd &`` in a script, some CI
+    runners) passes SIG_IGN to its children, and Python then installs no KeyboardInterrupt handler: the
+    child would never see the Ctrl-C the test sends (docs/testing.md, "Ctrl-C tests")."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 import gpnft
+from tests._golden import exact_here, printed_match
 
 ASSETS = Path(__file__).resolve().parent / "assets" / "v0_1"
 
@@ -26,7 +27,13 @@ def test_an_old_model_loads_and_reproduces_its_run():
     m = gpnft.run(sc, "gp-nfttsm", model=str(ASSETS / "arm_model.npz")).metrics
     ref = json.loads((ASSETS / "arm_gp_run.json").read_text())
     got = {a: {k: f"{v[k]:.6g}" for k in ref[a]} for a, v in m["axes"].items()}
-    assert got == ref
+    # the printed digits exactly in the environment arm_gp_run.env.json records, else within one unit of
+    # the last digit (measured 19 Dec 2026, mujoco 4.2.0 against 4.0.1: these metrics did not move at all;
+    # the shipped short runs of tests/test_golden.py moved by <= 1.5e-13 of their value)
+    exact = exact_here(ASSETS / "arm_gp_run.json", "tests/assets/v0_1/arm_gp_run.json")
+    assert set(got) == set(ref) and all(set(got[a]) == set(ref[a]) for a in ref)
+    bad = {(a, k): (ref[a][k], got[a][k]) for a in ref for k in ref[a] if not printed_match(ref[a][k], got[a][k], exact)}
+    assert not bad, bad
 
 
 def test_an_old_model_predicts_as_scikit_learn_does():

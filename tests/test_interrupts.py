@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
-from _cli import files_under, invoke, part_files
+from _cli import files_under, invoke, part_files, sigint_default
 
 from gpnft.cli import INTERRUPTED
 
@@ -28,7 +28,7 @@ pytestmark = pytest.mark.skipif(os.name != "posix", reason="SIGINT to a subproce
 class Gpnft:
     """``python -m gpnft ARGS`` in ``cwd`` with both output streams read line by line."""
 
-    def __init__(self, args: list, cwd: Path):
+    def __init__(self, args: list, cwd: Path, sigint=sigint_default):
         env = {**os.environ, "PYTHONPATH": str(ROOT), "PYTHONUNBUFFERED": "1"}
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "gpnft", *map(str, args)],
@@ -37,6 +37,7 @@ class Gpnft:
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
+            preexec_fn=sigint,  # SIGINT at its default, not what this test run inherited (tests/_cli.py)
         )
         self.lines: queue.Queue[tuple[str, str]] = queue.Queue()
         self.stdout: list[str] = []
@@ -158,3 +159,20 @@ def test_interrupted_front_writes_no_table(tmp_path):
     _interrupted_cleanly(g, g.interrupt())
     assert not part_files(tmp_path)
     assert not (tmp_path / "fr" / "front.csv").exists()
+
+
+def test_started_with_sigint_ignored_it_keeps_running_as_posix_asks(tmp_path):
+    """A gpnft started with SIGINT ignored (``nohup``, ``gpnft ... &`` in a script) keeps it ignored, as
+    Python and every POSIX tool do: Ctrl-C at the terminal is not meant for a background job. It stops on
+    SIGTERM (docs/testing.md, "Ctrl-C tests")."""
+    g = Gpnft(["run", ARM, "-o", "run", "--duration", 20], tmp_path, sigint=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    g.wait_for("arm/nfttsm")
+    g.proc.send_signal(signal.SIGINT)
+    try:
+        with pytest.raises(subprocess.TimeoutExpired):
+            g.proc.wait(timeout=1.5)
+    finally:
+        g.proc.terminate()
+        rc = g.proc.wait(timeout=TIMEOUT)
+    assert rc == -signal.SIGTERM
+    assert not any(line.startswith("interrupted") for line in g.stderr), g.stderr

@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 import pytest
+from _cli import sigint_default
 from typer.testing import CliRunner
 
 from gpnft.cli import app
@@ -232,7 +233,9 @@ def test_ctrl_c_keeps_finished_samples_closes_the_cluster_and_exits_130(tmp_path
 
     out = tmp_path / "mc"
     cmd = [sys.executable, "-m", "gpnft", "montecarlo", str(arm_path), "-n", "400", "-j", "2", "-o", str(out), "-q", *SMALL]
-    proc = subprocess.Popen([*cmd, "--controllers", "nfttsm"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    proc = subprocess.Popen(  # SIGINT at its default in the child, whatever this run inherited (tests/_cli.py)
+        [*cmd, "--controllers", "nfttsm"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, preexec_fn=sigint_default
+    )
     results = out / "results.csv"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and (not results.exists() or len(results.read_text().splitlines()) < 3):

@@ -2,8 +2,11 @@
 same numbers bit for bit as the code before the split.
 
 The reference arrays (q, q', u, s, μ, var over 0.4 s, arm and arm_encoder, the GP preset exact,
-sparse and online) were written by ``benchmarks/preset_reference.py write`` on the checkout before
-the law × estimator split, with the GP models stored beside them.
+sparse and online) are the outputs of the checkout before the law × estimator split (46b1828), with the
+GP models stored beside them (``benchmarks/preset_reference.py write``, then ``rerun`` to remake the
+arrays in another environment). They are compared bit for bit in the environment
+``preset_reference.env.json`` records (constraints.txt's versions on the machine that reran them), in
+any other one within the tolerances below (tests/_golden.py), which the test run's warnings say.
 """
 
 from __future__ import annotations
@@ -17,9 +20,19 @@ import pytest
 import gpnft
 from gpnft.controllers import registry
 from gpnft.kernels import jit
+from tests._golden import array_differences, exact_here
 
 ROOT = Path(__file__).resolve().parent.parent
 REF = ROOT / "tests" / "assets" / "preset_reference.npz"
+# Outside the reference's environment: max |new - ref| <= RTOL x max |ref| per array. Measured on
+# 19 Dec 2026 (docs/testing.md, "Golden files"): mujoco 4.2.0 against the reference's 4.0.1 (every other
+# library the same, same machine) moves the model-free runs by at most 4.3e-14 of their array's scale
+# (arm_encoder/tde-nfttsm/qd) and the GP runs not at all; another machine (the arrays of 15 Dec 2026,
+# same versions, written on a machine this one does not reproduce bit for bit) moved the model-free runs
+# by at most 1.2e-13 and the GP runs by at most 1.2e-8 (arm/gp-nfttsm/sparse/var: the GP's solve
+# amplifies last-bit differences). The tolerances leave a margin of ~100x over the worst of those; a
+# change of the code moves these arrays by far more (a gain, a sign or a step: 1e-4 of their scale or more).
+RTOL = {"arm/gp-nfttsm/": 1e-6, "arm_encoder/gp-nfttsm/": 1e-6, "": 1e-11}
 
 
 def config_with(entry: str) -> str:
@@ -41,8 +54,9 @@ def test_every_preset_reproduces_the_pre_split_outputs_exactly():
     # the online GP is a different algorithm since issue 18 (features shared by the outputs): its runs
     # are checked against batch Bayesian regression in test_gp_online.py, not against these arrays
     same = [k for k in ref.files if "/online/" not in k]
-    differ = [k for k in same if not np.array_equal(ref[k], new[k], equal_nan=True)]
-    assert not differ, differ
+    exact = exact_here(REF, "preset_reference.npz")  # bit for bit in the reference's environment only
+    differ = array_differences(ref, new, same, exact, RTOL)
+    assert not differ, ("bit for bit" if exact else f"within {RTOL}", differ)
 
 
 def test_the_presets_are_the_documented_pairs():
