@@ -71,3 +71,47 @@ def test_online_file_keeps_every_setting_and_refuses_other_formats(model, tmp_pa
     assert str(exc.value) == (
         f"{tmp_path / 'other.npz'}: not a gpnft online GP model (format 'gpnft-gp-sparse/1', expected {ONLINE_FORMAT!r})"
     )
+
+
+@pytest.mark.parametrize("K", [667, 1200])
+@pytest.mark.parametrize("prior", [True, False])
+@pytest.mark.parametrize("compiled", [False, True], ids=["numpy", "compiled"])
+def test_forgetting_scalars_fold_into_the_arrays_before_they_underflow(model, prior, compiled, K):  # noqa: F811
+    """W = W0 + b Wh and P = P0 + alpha Dh carry the forgetting in two scalars (alpha = lam^k, b = lam^(k/2)).
+    With lam = 0.5 over 1200 steps they would underflow (0.5^1075 = 0 in float64; below 1e-308 they lose
+    digits first): the update's 1/(s alpha) would be inf and W, P NaN. Both paths (gpnft/gp/online.py,
+    gpnft/kernels/online_gp.py) fold a scalar into its array once it falls below RESCALE_BELOW, so after
+    1199 labels the filter still equals the exponentially weighted batch regression above (the last
+    ~100 labels carry it: a^100 < 1e-15). After 666 labels, alpha has just been folded (at labels 333
+    and 666) and b one label before (665): a fold that reset a scalar without scaling its array would
+    show there (the filter forgets a wrong P within a few hundred labels, so 1199 alone would not)."""
+    from gpnft.gp.online import RESCALE_BELOW
+    from gpnft.kernels import jit
+
+    if compiled and not jit.enabled():
+        pytest.skip("the compiled kernels are off (numba missing or GPNFT_JIT=0)")
+    lam = 0.5
+    raws, H, us, qdds = steps(K, seed=11)
+    gp = online(model, forgetting=lam, prior=prior)
+    if compiled:
+        feed(gp, raws, H, us, qdds)
+        assert gp._compiled is not None
+    else:
+        with jit.disabled():
+            feed(gp, raws, H, us, qdds)
+        assert gp._compiled is None
+    assert gp.labels == K - 1
+    # folded: neither scalar is lam^k (0 by now); each restarted from 1 at its last fold
+    assert RESCALE_BELOW * lam <= gp._alpha <= 1.0 and RESCALE_BELOW * np.sqrt(lam) <= gp._b <= 1.0
+    X, Y = labelled(raws, H, us, qdds, K)
+    Phi = features(gp, X)
+    mu0 = gp.prior.predict(X)[0] if prior else np.zeros_like(Y)
+    L, a = len(Y), np.sqrt(lam)
+    P0 = 2 * 0.7**2 / gp.D * np.eye(gp.D)
+    idx = np.arange(L)
+    Syy = a ** np.abs(idx[:, None] - idx[None, :]) * (Phi @ P0 @ Phi.T) + 0.05**2 * np.eye(L)
+    Swy = (a ** (L - 1 - idx))[None, :] * (P0 @ Phi.T)
+    gain = np.linalg.solve(Syy, Swy.T).T
+    assert np.all(np.isfinite(gp.W)) and np.all(np.isfinite(gp.P))
+    np.testing.assert_allclose(gp.W, gain @ (Y - mu0), rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(gp.P, P0 - gain @ Swy.T, rtol=1e-7, atol=1e-10)
