@@ -120,3 +120,59 @@ def test_quaternion_path_angular_velocity_closed_form():
     np.testing.assert_allclose(unit, u, atol=1e-12)
     np.testing.assert_allclose(w, dphi[:, None] * a, atol=1e-12)
     np.testing.assert_allclose(wd, ddphi[:, None] * a, atol=1e-12)
+
+
+def test_a_rotating_orientation_is_tracked_with_its_angular_feed_forward():
+    """The flange held in place while it turns about the world z axis by phi(t) = 0.4 sin(1.5 t): the
+    quaternion path rot_z(phi) * quat0 with its closed-form derivatives. The IK's task velocity and
+    acceleration carry the reference's angular velocity w = phi' z and acceleration w' = phi'' z (the
+    feedback alone would lag by ~Kd w / Kp = 0.012 rad, far above the 1e-4 rad the IK accepts). Checked
+    by MuJoCo on the returned joints: the orientation by forward kinematics, the flange's angular
+    velocity J_r q_d' and acceleration J_r q_d'' + J_r' q_d' (mj_jac, mj_jacDot) against phi' z, phi'' z."""
+    from gpnft.plants.cartesian import _qmul
+
+    m, home, _, _ = _arm7()
+    quat0 = _flange_quat(m, home)
+    d = mujoco.MjData(m)
+    d.qpos[:] = home
+    mujoco.mj_kinematics(m, d)
+    x0 = d.site_xpos[m.site("flange").id].copy()
+    A, W = 0.4, 1.5
+    t = np.arange(2001) * DT
+
+    def rot(t):
+        phi, dphi, ddphi = A * np.sin(W * t), A * W * np.cos(W * t), -A * W * W * np.sin(W * t)
+        c, s = np.cos(phi / 2), np.sin(phi / 2)
+        z = np.zeros_like(t)
+        r = np.stack([c, z, z, s], axis=1)
+        turn = np.stack([-s, z, z, c], axis=1)  # d r / d phi
+        dr = turn * (dphi / 2)[:, None]
+        ddr = np.stack([-c, z, z, -s], axis=1) * ((dphi / 2) ** 2)[:, None] + turn * (ddphi / 2)[:, None]
+        q0 = np.tile(quat0, (len(t), 1))
+        return (_qmul(r, q0), _qmul(dr, q0), _qmul(ddr, q0)), dphi, ddphi
+
+    def target(tt):
+        z = np.zeros((len(tt), 3))
+        return TaskPath(tt, np.tile(x0, (len(tt), 1)), z, z, *quaternion_path(*rot(tt)[0]))
+
+    jp = joint_reference(m, Frame.find(m, "flange"), target, t, home, home)
+    (want, _, _), dphi, ddphi = rot(t)
+    assert np.max(2 * np.arccos(np.clip(np.abs(want @ quat0), 0, 1))) > 0.39  # it does turn (to 0.4 rad at t = pi/3 s)
+    sid, body = m.site("flange").id, m.site_bodyid[m.site("flange").id]
+    jr, jrd = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+    worst = {"p": 0.0, "o": 0.0, "w": 0.0, "wd": 0.0}
+    for k in range(0, len(t), 5):
+        d.qpos[:], d.qvel[:] = jp.q[k], jp.qd[k]
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)
+        mujoco.mj_comVel(m, d)
+        q = np.zeros(4)
+        mujoco.mju_mat2Quat(q, d.site_xmat[sid])
+        worst["p"] = max(worst["p"], float(np.linalg.norm(d.site_xpos[sid] - x0)))
+        worst["o"] = max(worst["o"], 2 * float(np.arccos(min(1.0, abs(q @ want[k]) / np.linalg.norm(want[k])))))
+        mujoco.mj_jac(m, d, None, jr, d.site_xpos[sid], body)
+        mujoco.mj_jacDot(m, d, None, jrd, d.site_xpos[sid], body)
+        worst["w"] = max(worst["w"], float(np.linalg.norm(jr @ jp.qd[k] - [0, 0, dphi[k]])))
+        worst["wd"] = max(worst["wd"], float(np.linalg.norm(jr @ jp.qdd[k] + jrd @ jp.qd[k] - [0, 0, ddphi[k]])))
+    assert worst["p"] <= 1e-6 and worst["o"] <= 1e-6, worst  # m, rad
+    assert worst["w"] <= 1e-5 * A * W and worst["wd"] <= 1e-4 * A * W * W, worst  # rad/s, rad/s^2
