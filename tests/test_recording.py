@@ -99,6 +99,31 @@ def test_gp_band_is_recorded(tmp_path, arm):
     # the band's coverage of the true d is checked in test_gp_end_to_end.py
 
 
+def test_gp_band_values_are_the_mean_plus_and_minus_two_standard_deviations(tmp_path, arm):
+    """The recorded /gp/upper and /gp/lower series are mu +- 2 sqrt(var) row by row (a negative
+    variance, which round-off can give, counts as 0), next to /gp/mean = mu and /gp/truth = d, read
+    back with Rerun's reader. mu and var are made up here (a run's with other values), so every value
+    is known: var = (0.1 + t)^2 on j1, (0.2 + 3 t)^2 on j2, -1e-9 at one row."""
+    import dataclasses
+
+    plant = Plant(arm)
+    ro = simulate(arm, NFTTSM(arm.controllers.nfttsm), plant=plant, duration=0.2)
+    t = ro.t
+    mu = np.stack([np.sin(10 * t), 2 * np.cos(7 * t)], axis=1)
+    sd = np.stack([0.1 + t, 0.2 + 3 * t], axis=1)
+    var = sd**2
+    var[37] = -1e-9
+    sd[37] = 0.0
+    ro = dataclasses.replace(ro, mu=mu, var=var, controller="gp-made-up")
+    series = _scalars(write_recording(tmp_path / "band.rrd", [ro], plant.model))
+    for j, ax in enumerate(arm.axes):
+        want = {"mean": mu[:, j], "upper": mu[:, j] + 2 * sd[:, j], "lower": mu[:, j] - 2 * sd[:, j], "truth": ro.d_true[:, j]}
+        for part, values in want.items():
+            times, got = series[f"/gp/{part}/{ax}/gp-made-up"]  # in time order (ns)
+            np.testing.assert_allclose(times * 1e-9, t, rtol=0, atol=1e-9, err_msg=part)
+            np.testing.assert_allclose(got, values, rtol=1e-14, atol=1e-15, err_msg=f"{part} {ax}")
+
+
 def test_record_hz_subsamples_the_time_series(tmp_path, arm):
     import dataclasses
 
