@@ -22,6 +22,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 import gpnft
 
@@ -47,6 +48,16 @@ def train(scen: str, path: Path) -> None:
 
 
 def runs(out: Path) -> dict[str, np.ndarray]:
+    """Every preset's arrays, with one BLAS thread as every gpnft command runs (tests/test_timing.py): a
+    multithreaded BLAS sums in another order, which moves the sparse GP runs' last bits. scipy's BLAS is
+    loaded first, so that the limit reaches it too."""
+    import scipy.linalg  # noqa: F401
+
+    with threadpool_limits(1):
+        return _runs(out)
+
+
+def _runs(out: Path) -> dict[str, np.ndarray]:
     arrays = {}
     for scen in SCENARIOS:
         for name in PRESETS:

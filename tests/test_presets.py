@@ -30,8 +30,10 @@ REF = ROOT / "tests" / "assets" / "preset_reference.npz"
 # (arm_encoder/tde-nfttsm/qd) and the GP runs not at all; another machine (the arrays of 15 Dec 2026,
 # same versions, written on a machine this one does not reproduce bit for bit) moved the model-free runs
 # by at most 1.2e-13 and the GP runs by at most 1.2e-8 (arm/gp-nfttsm/sparse/var: the GP's solve
-# amplifies last-bit differences). The tolerances leave a margin of ~100x over the worst of those; a
-# change of the code moves these arrays by far more (a gain, a sign or a step: 1e-4 of their scale or more).
+# amplifies last-bit differences); scipy's BLAS on 2 threads instead of 1 moved the sparse GP runs by
+# 9.1e-11 (the runs limit BLAS to one thread, as gpnft's commands do). The tolerances leave a margin of
+# ~100x over the worst of those; a change of the code moves these arrays by far more (a gain, a sign or a
+# step: 1e-4 of their scale or more).
 RTOL = {"arm/gp-nfttsm/": 1e-6, "arm_encoder/gp-nfttsm/": 1e-6, "": 1e-11}
 
 

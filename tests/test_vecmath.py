@@ -9,7 +9,7 @@ import pytest
 
 from gpnft.kernels import jit, vecmath
 
-pytestmark = pytest.mark.skipif(jit.numba_version() is None, reason="numba is not importable")
+pytestmark = pytest.mark.skipif(not jit.enabled(), reason="the compiled kernels are off (numba missing or GPNFT_JIT=0)")
 ULP1 = 2.0**-52  # one unit in the last place of 1.0
 
 
