@@ -132,3 +132,36 @@ def test_held_joint_after_a_controlled_one_on_the_same_body_refused():
     m = spec.compile()
     with pytest.raises(ModelError, match="joint 'c2': a held joint follows this controlled joint on the same body"):
         hold_joints(spec, m, "chain.xml", ["c1", "c2", "c3"], m.qpos0)
+
+
+def test_refusals_name_the_file_the_element_and_why():
+    """select_joints: a model without an actuated hinge or slide, a joint listed twice; hold_joints: a
+    free joint to hold, a held joint on a body inside a <frame>: each one line naming file and element."""
+    bare = "<mujoco><worldbody><body><joint name='j' axis='0 0 1'/><geom size='.1'/></body></worldbody></mujoco>"
+    with pytest.raises(ModelError) as exc:
+        select_joints(mujoco.MjModel.from_xml_string(bare), "b.xml", None)
+    assert str(exc.value) == "b.xml: <actuator>: no hinge or slide joint is driven by an actuator (nothing to control)"
+    m = mujoco.MjModel.from_xml_string(CHAIN)
+    with pytest.raises(ModelError) as exc:
+        select_joints(m, "chain.xml", ["c1", "c2", "c1"], "plant.joints")
+    assert str(exc.value) == "chain.xml: plant.joints: lists a joint twice"
+    free = (
+        "<mujoco><worldbody><body name='arm'><joint name='c' axis='0 0 1'/><geom size='.1'/></body>"
+        "<body name='loose' pos='1 0 0'><freejoint name='f'/><geom size='.1'/></body></worldbody>"
+        "<actuator><motor joint='c'/></actuator></mujoco>"
+    )
+    spec = mujoco.MjSpec.from_string(free)
+    mf = spec.compile()
+    with pytest.raises(ModelError) as exc:
+        hold_joints(spec, mf, "f.xml", ["c"], mf.qpos0)
+    assert str(exc.value) == "f.xml: joint 'f': only hinge, slide and ball joints can be held"
+    framed = (
+        "<mujoco><worldbody><body name='arm'><joint name='c' axis='0 0 1'/><geom size='.1'/>"
+        "<frame pos='0.2 0 0'><body name='tip'><joint name='h' axis='0 1 0'/><geom size='.05'/></body></frame>"
+        "</body></worldbody><actuator><motor joint='c'/></actuator></mujoco>"
+    )
+    spec = mujoco.MjSpec.from_string(framed)
+    mf = spec.compile()
+    with pytest.raises(ModelError) as exc:
+        hold_joints(spec, mf, "fr.xml", ["c"], mf.qpos0)
+    assert str(exc.value) == "fr.xml: body 'tip': holding a joint of a body inside a <frame> is not supported"
