@@ -66,6 +66,17 @@ class _OneLineErrors(typer.core.TyperGroup):
         return code
 
 
+def _ignore_further_interrupts() -> None:
+    """After Ctrl-C was reported: a second SIGINT during the interpreter's clean-up (a Dask cluster closing,
+    worker processes reaped) must not turn exit 130 into death by signal (seen as exit -2 in 1 of ~10
+    interrupted `gpnft front -j 2` runs). SIGTERM still ends the process."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 _interrupt_reported = [False]  # set by _interrupted(): the command printed its own line
 
 
@@ -212,6 +223,11 @@ def open_viewer(path: Path) -> None:
 def main() -> None:
     try:
         app()
+    except SystemExit as exc:
+        if exc.code == 130:
+            _ignore_further_interrupts()
+        raise
     except KeyboardInterrupt:  # before the app started (imports) or after it returned
         typer.echo(INTERRUPTED, err=True)
+        _ignore_further_interrupts()
         sys.exit(130)
