@@ -140,7 +140,7 @@ def test_held_joint_after_a_controlled_one_on_the_same_body_refused():
 
 def test_refusals_name_the_file_the_element_and_why():
     """select_joints: a model without an actuated hinge or slide, a joint listed twice; hold_joints: a
-    free joint to hold, a held joint on a body inside a <frame>: each one line naming file and element."""
+    loose free body (left out, not refused), a held joint on a body inside a <frame>: one line naming file and element."""
     bare = "<mujoco><worldbody><body><joint name='j' axis='0 0 1'/><geom size='.1'/></body></worldbody></mujoco>"
     with pytest.raises(ModelError) as exc:
         select_joints(mujoco.MjModel.from_xml_string(bare), "b.xml", None)
@@ -149,6 +149,8 @@ def test_refusals_name_the_file_the_element_and_why():
     with pytest.raises(ModelError) as exc:
         select_joints(m, "chain.xml", ["c1", "c2", "c1"], "plant.joints")
     assert str(exc.value) == "chain.xml: plant.joints: lists a joint twice"
+    # a loose body with a free joint (MuJoCo allows one only at the top level) is not the arm's: it is left
+    # out with one note, not refused (a scene's object; the free base of the arm itself: plant.base)
     free = (
         "<mujoco><worldbody><body name='arm'><joint name='c' axis='0 0 1'/><geom size='.1'/></body>"
         "<body name='loose' pos='1 0 0'><freejoint name='f'/><geom size='.1'/></body></worldbody>"
@@ -156,9 +158,10 @@ def test_refusals_name_the_file_the_element_and_why():
     )
     spec = mujoco.MjSpec.from_string(free)
     mf = spec.compile()
-    with pytest.raises(ModelError) as exc:
-        hold_joints(spec, mf, "f.xml", ["c"], mf.qpos0)
-    assert str(exc.value) == "f.xml: joint 'f': only hinge, slide and ball joints can be held"
+    held = hold_joints(spec, mf, "f.xml", ["c"], mf.qpos0)
+    assert held.controlled == ["c"] and "f" not in held.held
+    assert any("'loose'" in note and "'f'" in note for note in held.notes), held.notes
+    assert spec.compile().njnt == 1
     framed = (
         "<mujoco><worldbody><body name='arm'><joint name='c' axis='0 0 1'/><geom size='.1'/>"
         "<frame pos='0.2 0 0'><body name='tip'><joint name='h' axis='0 1 0'/><geom size='.05'/></body></frame>"
