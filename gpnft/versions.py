@@ -11,7 +11,8 @@ DISTRIBUTIONS = ("mujoco", "numpy", "scipy", "scikit-learn", "rerun-sdk", "numba
 
 
 @cache  # installed versions do not change while a process runs (a lookup costs ~30 ms)
-def _version(dist: str) -> str:
+def installed_version(dist: str) -> str:
+    """The installed distribution's version, or "not installed"."""
     try:
         return metadata.version(dist)
     except metadata.PackageNotFoundError:
@@ -26,7 +27,7 @@ def versions() -> dict[str, str]:
 
     return {
         "gpnft": __version__,
-        **{d: _version(d) for d in DISTRIBUTIONS},
+        **{d: installed_version(d) for d in DISTRIBUTIONS},
         "python": platform.python_version(),
         "kernels": "compiled" if enabled() else "numpy",
     }

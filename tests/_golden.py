@@ -18,23 +18,17 @@ import platform
 import sys
 import warnings
 from collections.abc import Iterable, Mapping
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+
+from gpnft.versions import installed_version
 
 LIBRARIES = ("mujoco", "numpy", "scipy", "scikit-learn", "numba", "llvmlite")
 
 
 class GoldenToleranceWarning(UserWarning):
     """A golden check ran within its measured tolerance instead of bit for bit (another environment)."""
-
-
-def _version(dist: str) -> str:
-    try:
-        return metadata.version(dist)
-    except metadata.PackageNotFoundError:
-        return "not installed"
 
 
 def environment() -> dict[str, str]:
@@ -48,7 +42,7 @@ def environment() -> dict[str, str]:
         if i.get("user_api") == "blas"
     )
     return {
-        **{d: _version(d) for d in LIBRARIES},
+        **{d: installed_version(d) for d in LIBRARIES},
         "python": ".".join(platform.python_version_tuple()[:2]),
         "machine": f"{platform.system()} {platform.machine()}",
         "blas": "; ".join(blas),

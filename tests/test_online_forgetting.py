@@ -17,6 +17,20 @@ import pytest
 from test_gp_online import features, feed, labelled, model, online, steps  # noqa: F401 - model is a fixture
 
 
+def batch_posterior(gp, raws, H, us, qdds, K: int, lam: float, prior: bool) -> tuple[np.ndarray, np.ndarray]:
+    """E[w_L | y] (D, n) and Cov (D, D) of the joint-Gaussian conditional above, for the K - 1 labels of the run."""
+    X, Y = labelled(raws, H, us, qdds, K)
+    Phi = features(gp, X)
+    mu0 = gp.prior.predict(X)[0] if prior else np.zeros_like(Y)
+    L, a = len(Y), np.sqrt(lam)
+    P0 = 2 * 0.7**2 / gp.D * np.eye(gp.D)
+    idx = np.arange(L)
+    Syy = a ** np.abs(idx[:, None] - idx[None, :]) * (Phi @ P0 @ Phi.T) + 0.05**2 * np.eye(L)
+    Swy = (a ** (L - 1 - idx))[None, :] * (P0 @ Phi.T)
+    gain = np.linalg.solve(Syy, Swy.T).T
+    return gain @ (Y - mu0), P0 - gain @ Swy.T
+
+
 @pytest.mark.parametrize("prior", [True, False])
 @pytest.mark.parametrize("lam", [0.9, 0.99])
 def test_online_forgetting_equals_exponentially_weighted_batch_regression(model, prior, lam):  # noqa: F811
@@ -27,17 +41,9 @@ def test_online_forgetting_equals_exponentially_weighted_batch_regression(model,
     gp = online(model, forgetting=lam, prior=prior)
     feed(gp, raws, H, us, qdds)
     assert gp.labels == K - 1
-    X, Y = labelled(raws, H, us, qdds, K)
-    Phi = features(gp, X)
-    mu0 = gp.prior.predict(X)[0] if prior else np.zeros_like(Y)
-    L, a = len(Y), np.sqrt(lam)
-    P0 = 2 * 0.7**2 / gp.D * np.eye(gp.D)
-    idx = np.arange(L)
-    Syy = a ** np.abs(idx[:, None] - idx[None, :]) * (Phi @ P0 @ Phi.T) + 0.05**2 * np.eye(L)
-    Swy = (a ** (L - 1 - idx))[None, :] * (P0 @ Phi.T)
-    gain = np.linalg.solve(Syy, Swy.T).T
-    np.testing.assert_allclose(gp.W, gain @ (Y - mu0), rtol=1e-7, atol=1e-9)
-    np.testing.assert_allclose(gp.P, P0 - gain @ Swy.T, rtol=1e-7, atol=1e-10)
+    W, P = batch_posterior(gp, raws, H, us, qdds, K, lam, prior)
+    np.testing.assert_allclose(gp.W, W, rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(gp.P, P, rtol=1e-7, atol=1e-10)
     # and forgetting matters: without it the same labels give other weights
     plain = online(model, forgetting=1.0, prior=prior)
     feed(plain, raws, H, us, qdds)
@@ -103,15 +109,7 @@ def test_forgetting_scalars_fold_into_the_arrays_before_they_underflow(model, pr
     assert gp.labels == K - 1
     # folded: neither scalar is lam^k (0 by now); each restarted from 1 at its last fold
     assert RESCALE_BELOW * lam <= gp._alpha <= 1.0 and RESCALE_BELOW * np.sqrt(lam) <= gp._b <= 1.0
-    X, Y = labelled(raws, H, us, qdds, K)
-    Phi = features(gp, X)
-    mu0 = gp.prior.predict(X)[0] if prior else np.zeros_like(Y)
-    L, a = len(Y), np.sqrt(lam)
-    P0 = 2 * 0.7**2 / gp.D * np.eye(gp.D)
-    idx = np.arange(L)
-    Syy = a ** np.abs(idx[:, None] - idx[None, :]) * (Phi @ P0 @ Phi.T) + 0.05**2 * np.eye(L)
-    Swy = (a ** (L - 1 - idx))[None, :] * (P0 @ Phi.T)
-    gain = np.linalg.solve(Syy, Swy.T).T
+    W, P = batch_posterior(gp, raws, H, us, qdds, K, lam, prior)
     assert np.all(np.isfinite(gp.W)) and np.all(np.isfinite(gp.P))
-    np.testing.assert_allclose(gp.W, gain @ (Y - mu0), rtol=1e-7, atol=1e-9)
-    np.testing.assert_allclose(gp.P, P0 - gain @ Swy.T, rtol=1e-7, atol=1e-10)
+    np.testing.assert_allclose(gp.W, W, rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(gp.P, P, rtol=1e-7, atol=1e-10)
