@@ -292,6 +292,17 @@ def test_bad_metadata_types(tiny, tmp_path):
     assert _train_refused(tmp_path, bad) == f"error: {bad}: metadata 'axes' must be a non-empty list of names, got 5"
 
 
+def test_bad_switching_gain_floor_in_a_dataset(tiny, tmp_path):
+    """The K_c that gpnft collect stores for train's held-out warning: one number >= 0 per output, else one line."""
+    d = _arrays(tiny["data"])
+    meta = json.loads(str(d["meta"]))
+    for value, shown in (([1.0], "[1.0]"), ([5.0, -1.0], "[5.0, -1.0]"), ("5", "'5'")):
+        bad = _npz(tmp_path / "kc.npz", {**d, "meta": np.array(json.dumps({**meta, "switching_gain_floor": value}))})
+        assert _train_refused(tmp_path, bad) == (
+            f"error: {bad}: metadata 'switching_gain_floor' must be null or 2 numbers >= 0, got {shown}"
+        )
+
+
 def test_a_model_is_not_a_dataset_and_the_reverse(tiny, tmp_path):
     assert _train_refused(tmp_path, tiny["model"]) == (
         f"error: {tiny['model']}: is a gpnft GP model, not a dataset (datasets come from gpnft collect)"

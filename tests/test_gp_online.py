@@ -242,3 +242,15 @@ def test_a_cold_start_keeps_its_learnt_unit_of_d_through_a_file(model, tmp_path)
     assert back.units == "output" and not back.unit_from_labels
     np.testing.assert_allclose(back.unit, gp.info()["unit"], rtol=1e-15)
     np.testing.assert_allclose(back.predict(X[:3])[1], gp.predict(X[:3])[1], rtol=1e-10)
+
+
+def test_a_bad_unit_array_in_an_online_model_is_one_line(model, tmp_path):
+    path = save_online(online(model), tmp_path / "on.npz")
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    for unit in (np.ones(3), np.array([1.0, -2.0])):
+        bad = tmp_path / "bad.npz"
+        np.savez(bad, **{**arrays, "unit": unit})
+        with pytest.raises(DataError) as exc:
+            load_online(bad)
+        assert str(exc.value) == f"{bad}: array 'unit' must hold 2 finite non-negative numbers"
