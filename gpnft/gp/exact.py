@@ -355,7 +355,6 @@ def train_gp(
     for j, axis in enumerate(meta["axes"]):
         tried = [next(fits) for _ in starts[j]]
         # the optima of the subset ranked on every fitting point (gpnft/gp/multistart.py)
-        ranked_on = len(fit)
         evidence = [log_evidence(Xn[fit], Yn[fit, j], r, SKLEARN_JITTER) for r in tried]
         best = tried[best_index(evidence)]
         c, ls, w, lml, at_bounds = best.constant, best.length_scale, best.noise, best.log_marginal_likelihood, best.at_bounds
@@ -396,7 +395,7 @@ def train_gp(
             )
             score["at_bounds"] = at_bounds
         subset = f" on {len(hyper)} of {len(fit)} points" if len(hyper) < len(fit) else ""
-        starts_line = summary(tried, evidence, ranked_on)
+        starts_line = summary(tried, evidence, len(fit))
         if starts_line:
             line += f"\n      {starts_line}"
         log(line + f" [{score['fit_s']:.1f} s wall, {score['fit_cpu_s']:.1f} s CPU{subset}]")

@@ -169,6 +169,11 @@ class OnlineGP:
     labels = property(lambda self: int(self._S[kern.LABELS]), lambda self, v: self._S.__setitem__(kern.LABELS, v))
 
     @property
+    def current_unit(self) -> np.ndarray:
+        """The unit of d per output (n,) now: learnt so far in a cold start run, else the fixed one."""
+        return np.sqrt(self._unit2) if getattr(self, "_buffers_ready", False) else self.unit
+
+    @property
     def W(self) -> np.ndarray:
         """Posterior mean of the weights (D, n)."""
         return self.W0 + self._b * self._Wh
@@ -433,7 +438,7 @@ class OnlineGP:
         self.W0, self.P0 = self.W, self.P
         if getattr(self, "_buffers_ready", False):
             self.calibration0 = self._innov2.copy()
-            self.unit = np.sqrt(self._unit2)
+            self.unit = self.current_unit
         self.reset_state()
 
     # ---- records
@@ -457,7 +462,7 @@ class OnlineGP:
             "signal_std": self.signal_std,
             "noise_std": self.noise_std,
             "units": self.units,
-            "unit": [float(v) for v in (np.sqrt(self._unit2) if getattr(self, "_buffers_ready", False) else self.unit)],
+            "unit": [float(v) for v in self.current_unit],
             "seed": self.seed,
             "labels_used": int(self.labels),
         }
@@ -476,7 +481,7 @@ def save_online(model: OnlineGP, path: str | Path) -> Path:
     arrays = {k: getattr(model, k) for k in ("Omega", "beta", "x_mean", "x_std", "length_scale", "W", "P")}
     ready = getattr(model, "_buffers_ready", False)
     arrays["calibration"] = model._innov2 if ready else model.calibration0
-    arrays["unit"] = np.sqrt(model._unit2) if ready else model.unit
+    arrays["unit"] = model.current_unit
     if model.prior is not None:
         arrays.update({f"prior_{k}": v for k, v in model.prior.arrays().items()})
     meta = {
