@@ -1,6 +1,8 @@
 """Every built-in family in one place: importing this module registers them all.
 
-- ``gpnft.controllers.registry``: the control laws, the estimators of d, the named controllers;
+- ``gpnft.controllers``: the control laws with their parameter sections (nfttsm.py, eso_ntsm.py,
+  anftsm.py, pid.py), the estimators of d (estimators.py, oracle.py), the named controllers
+  (presets.py);
 - ``gpnft.gp.methods``: the GP methods (``gp.method``);
 - ``gpnft.plants.kinds``: the plant kinds (``plant.kind``) and their config sections.
 
@@ -13,8 +15,12 @@ A family shipped later is one more line here.
 
 from __future__ import annotations
 
-from .controllers import registry as controllers
+from . import controllers  # its __init__ imports the laws, estimators and named pairs in the catalogue's order
 from .gp import methods as gp_methods
 from .plants import kinds as plant_kinds
 
-FAMILIES = {"controllers": controllers, "gp methods": gp_methods, "plant kinds": plant_kinds}
+FAMILIES = {
+    "controllers": (controllers,),
+    "gp methods": (gp_methods,),
+    "plant kinds": (plant_kinds,),
+}

@@ -2,9 +2,8 @@
 
 import numpy as np
 
-from gpnft.config import ANFTSMConfig
 from gpnft.controllers import StepInput
-from gpnft.controllers.anftsm import ANFTSM
+from gpnft.controllers.anftsm import ANFTSM, ANFTSMConfig
 from gpnft.controllers.eso import ESO
 from gpnft.controllers.eso_ntsm import ESONTSM
 from gpnft.sim.loop import simulate

@@ -6,6 +6,7 @@ Real registrations and real runs (short horizons), no mocks; each test removes w
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -167,3 +168,139 @@ def test_an_unknown_kind_lists_the_kinds_in_a_fresh_interpreter():
     )
     assert r.returncode == 0, r.stderr[-2000:]
     assert "field 'plant.kind': got 'nope', allowed: 'two_link_arm', 'cw_chaser', 'mjcf'" in r.stdout
+
+
+# ----------------------------------------------------------------------------- a controller with its own section
+
+CTPD_MODULE = '''
+"""Computed-torque PD with its own parameter section, controllers.ctpd (one module: section, law, registration)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from gpnft.config import controller_section
+from gpnft.config.checks import check as _check
+from gpnft.config.checks import positive
+from gpnft.controllers.base import Controller
+from gpnft.controllers.registry import ControllerSpec, register
+from gpnft.errors import ConfigError
+
+
+@controller_section("ctpd")
+@dataclass(frozen=True)
+class CTPDConfig:
+    """Computed torque on the nominal model: with it exact, e'' + kd e' + kp e = 0 per axis."""
+
+    kp: list[float] = field(metadata=_check(positive))  # 1/s^2
+    kd: list[float] = field(metadata=_check(positive))  # 1/s
+
+    def check(self, source: str) -> None:
+        for i, (p, d) in enumerate(zip(self.kp, self.kd)):
+            if d * d < 4.0 * p:
+                raise ConfigError(source, f"controllers.ctpd.kd[{i}]", "must satisfy kd^2 >= 4 kp (no overshoot)")
+
+
+class CTPD(Controller):
+    name = "ctpd"
+    has_surface = False
+
+    def __init__(self, cfg: CTPDConfig):
+        self.cfg = cfg
+
+    def reset(self, n, dt, u_low, u_high):
+        super().reset(n, dt, u_low, u_high)
+        self.kp, self.kd = np.asarray(self.cfg.kp, float), np.asarray(self.cfg.kd, float)
+        self.v, self.tmp = np.zeros(n), np.zeros(n)
+
+    def compute(self, x, u):
+        np.subtract(x.q, x.qr, out=self.tmp)
+        np.multiply(self.kp, self.tmp, out=self.v)
+        np.subtract(x.qd, x.qrd, out=self.tmp)
+        self.tmp *= self.kd
+        self.v += self.tmp
+        np.subtract(x.qrdd, self.v, out=self.v)
+        np.dot(x.H0, self.v, out=u)
+        u += x.bias0
+        np.clip(u, self.u_low, self.u_high, out=u)
+
+    def params(self):
+        return {"law": "computed-torque PD", "kp": list(self.cfg.kp), "kd": list(self.cfg.kd)}
+
+
+register(ControllerSpec("ctpd", "computed-torque PD (test only)", factory=lambda sc, gp: CTPD(sc.controllers.ctpd),
+                        sections=("ctpd",), knobs={"gain": ("ctpd.kp", "ctpd.kd")}))
+'''
+
+CTPD_SETTINGS = ["controllers.ctpd.kp=[100, 64]", "controllers.ctpd.kd=[20, 16]"]  # critically damped: ω = 10, 8 rad/s
+EXACT_NOMINAL = [f"plant.nominal.{k}={v}" for k, v in (("m1", 2.0), ("l1", 0.35), ("m2", 0.85), ("l2", 0.31))] + ["disturbance=0"]
+
+
+@pytest.fixture
+def ctpd_module(tmp_path, monkeypatch):
+    """The controller's module, as a user writes it, imported by name from their own folder."""
+    import importlib
+
+    from gpnft.config import CONTROLLER_SECTIONS
+
+    (tmp_path / "my_ctpd.py").write_text(CTPD_MODULE)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = importlib.import_module("my_ctpd")
+    yield module
+    unregister("ctpd")
+    del CONTROLLER_SECTIONS["ctpd"]
+    sys.modules.pop("my_ctpd", None)
+
+
+def test_a_controller_with_its_own_section_is_in_the_scenario_schema_and_describe(ctpd_module):
+    from typer.testing import CliRunner
+
+    from gpnft.cli import app
+
+    sc = load_scenario("arm", [SHORT, *CTPD_SETTINGS])
+    assert isinstance(sc.controllers.ctpd, ctpd_module.CTPDConfig) and sc.controllers.ctpd.kp == [100.0, 64.0]
+    assert load_scenario("arm", [SHORT]).controllers.ctpd is None  # optional: a scenario without it still loads
+    with pytest.raises(ConfigError, match=r"field 'controllers.ctpd.kd\[1\]': must satisfy kd\^2 >= 4 kp \(no overshoot\)"):
+        load_scenario("arm", [SHORT, "controllers.ctpd.kp=[100, 64]", "controllers.ctpd.kd=[20, 15]"])
+    with pytest.raises(ConfigError, match=r"field 'controllers.ctpd.kp': must be > 0, got \[-1.0, 64.0\]"):
+        load_scenario("arm", [SHORT, "controllers.ctpd.kp=[-1, 64]", "controllers.ctpd.kd=[20, 16]"])
+    with pytest.raises(ConfigError, match=r"field 'controllers.ctpd.kp': expected 1 or 2 values \(one per axis\), got 3"):
+        load_scenario("arm", [SHORT, "controllers.ctpd.kp=[1, 2, 3]", "controllers.ctpd.kd=[20, 16]"])
+    defs = scenario_schema()["definitions"]
+    assert "ctpd" in defs["ControllersConfig"]["properties"] and set(defs["CTPDConfig"]["properties"]) == {"kp", "kd"}
+    assert defs["CTPDConfig"]["properties"]["kp"]["anyOf"][0]["anyOf"][0]["exclusiveMinimum"] == 0
+    r = CliRunner().invoke(app, ["describe", "arm", *(a for s in CTPD_SETTINGS for a in ("--set", s))])
+    assert r.exit_code == 0, r.output
+    assert "| `ctpd` | own | none | controllers.ctpd | no | yes |" in r.output
+    assert "`controllers.ctpd`: kp = [100, 64], kd = [20, 16]" in r.output
+    r = CliRunner().invoke(app, ["describe", "arm"])
+    assert "| `ctpd` | own | none | controllers.ctpd | no | no: controllers.ctpd not configured |" in r.output
+
+
+def test_a_controller_with_its_own_section_runs_through_compare_and_meets_its_closed_form(ctpd_module, tmp_path):
+    """With the nominal model equal to the truth and no disturbance, computed torque makes each axis'
+    error obey e'' + kd e' + kp e = 0; critically damped (kd = 2 ω, kp = ω²) from e(0), e'(0):
+    e(t) = (e0 + (e'0 + ω e0) t) exp(-ω t). The loop's zero-order hold and MuJoCo's semi-implicit Euler
+    step are first-order accurate: the difference is O(dt) times the error's scale."""
+    sc = load_scenario("arm", ["simulation.duration=1.0", *CTPD_SETTINGS, *EXACT_NOMINAL])
+    res = gpnft.compare(sc, ["ctpd", "nfttsm"], out=tmp_path / "c", record=False)
+    assert [r.metrics["controller"] for r in res] == ["ctpd", "nfttsm"]
+    assert "| ctpd |" in (tmp_path / "c" / "table.md").read_text()
+    errors = []
+    for rollout in (res[0].rollout, gpnft.run(dataclasses.replace(sc, simulation=half_step(sc)), "ctpd").rollout):
+        e, ed0 = rollout.q - rollout.qr, (rollout.qd - rollout.qrd)[0]
+        w = np.sqrt(np.asarray(sc.controllers.ctpd.kp))
+        t = rollout.t[:, None]
+        closed = (e[0] + (ed0 + w * e[0]) * t) * np.exp(-w * t)
+        scale = np.abs(e[0]) + np.abs(ed0) / w
+        errors.append(np.abs(e - closed).max(axis=0) / (w * scale))
+    # first order: within dt of the closed form (in units of ω·scale), and half of it at dt/2
+    dt = sc.simulation.dt
+    assert np.all(errors[0] <= dt) and np.all(errors[1] <= dt / 2)
+    np.testing.assert_allclose(errors[0] / errors[1], 2.0, rtol=0.1)
+
+
+def half_step(sc):
+    return dataclasses.replace(sc.simulation, dt=sc.simulation.dt / 2)

@@ -223,8 +223,7 @@ def test_closed_loop_online_gp_agrees_with_its_numpy_path_on_other_robots(config
 def test_compiled_pid_equals_numpy_pid_bit_for_bit(n, limits):
     """Random states, often saturated (the conditional integration's branches), 300 steps: u and the
     integral equal bit for bit; a bound of 0 (signed zero: np.clip differs) keeps the NumPy path."""
-    from gpnft.config import PIDConfig
-    from gpnft.controllers.pid import PID
+    from gpnft.controllers.pid import PID, PIDConfig
 
     rng = np.random.default_rng(n)
     cfg = PIDConfig(kp=list(rng.uniform(1, 50, n)), ki=list(rng.uniform(0, 20, n)), kd=list(rng.uniform(0, 5, n)))
@@ -255,8 +254,7 @@ LAW41_CASES = [(0.6, 0.0, "derived"), (0.5, 2.0, "derived"), (1.5, 0.3, "derived
 @pytest.mark.parametrize("n", [1, 3])
 def test_compiled_law41_and_observer_equal_numpy_bit_for_bit_with_the_same_libm(numpy_with_libm_pow, gamma, xi, factor, n):
     """Random states, saturating and not, 300 steps of ESO-NTSM: u, s, the estimate and the observer equal."""
-    from gpnft.config import ESONTSMConfig
-    from gpnft.controllers.eso_ntsm import ESONTSM
+    from gpnft.controllers.eso_ntsm import ESONTSM, ESONTSMConfig
 
     rng = np.random.default_rng(n)
     cfg = ESONTSMConfig(sigma=2.0, gamma=gamma, K1=list(rng.uniform(1, 9, n)), K2=list(rng.uniform(0, 3, n)), rho=0.05,

@@ -1,7 +1,7 @@
 import numpy as np
 
-from gpnft.config import PIDConfig
 from gpnft.controllers import PID, StepInput
+from gpnft.controllers.pid import PIDConfig
 
 
 def test_pid_law_and_conditional_integration():

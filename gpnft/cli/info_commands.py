@@ -15,11 +15,14 @@ def describe(
     config: Path = typer.Argument(..., help=CONFIG_HELP),
     set_: list[str] = typer.Option([], "--set", help="Override any field: section.field=value"),
 ) -> None:
-    """Print the truth beside the nominal model: per body mass, COM, inertia; per joint damping, friction, limits."""
+    """Print the truth beside the nominal model (per body mass, COM, inertia; per joint damping, friction,
+    limits) and the controllers with the parameter sections they read."""
+    from ..controllers.registry import describe_controllers
     from ..plants.describe import describe as describe_scenario
 
     try:
-        typer.echo(describe_scenario(_load(config, set_)))
+        sc = _load(config, set_)
+        typer.echo(describe_scenario(sc) + "\n\n" + describe_controllers(sc))
     except GpnftError as exc:
         _fail(str(exc))
 

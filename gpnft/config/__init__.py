@@ -28,14 +28,15 @@ from .checks import (
 from .loading import parse_scenario, read_raw, set_override
 from .scenarios import models_dir
 from .sections import (
+    CONTROLLER_SECTIONS,
     GP_FEATURES,
     PLANT_SECTIONS,
-    ANFTSMConfig,
     ArmParams,
     ChaserParams,
     CollectConfig,
+    CombinationConfig,
     ControllersConfig,
-    ESONTSMConfig,
+    ControllerSection,
     GPConfig,
     MetricsConfig,
     MjcfBodyNominal,
@@ -44,22 +45,22 @@ from .sections import (
     MjcfPayload,
     MjcfTruth,
     MonteCarloConfig,
-    NFTTSMConfig,
-    PIDConfig,
     PlantConfig,
     Scenario,
     SensorsConfig,
     SimulationConfig,
     TaskReference,
+    controller_section,
     register_plant_sections,
 )
 
 __all__ = [
     "DT_RANGE", "LENGTH_RANGE", "MASS_RANGE", "MAX_ABS_NUMBER", "MAX_ACTUATOR_LIMIT", "MAX_DURATION", "MAX_GP_POINTS",
     "MAX_PASSIVE", "MAX_SAMPLES", "MAX_SEED", "MAX_STATE", "MAX_STEPS", "SCALE_RANGE", "format_number",
-    "parse_scenario", "read_raw", "set_override", "models_dir", "GP_FEATURES", "ANFTSMConfig", "ArmParams",
-    "ChaserParams", "CollectConfig", "ControllersConfig", "ESONTSMConfig", "GPConfig", "MetricsConfig",
+    "parse_scenario", "read_raw", "set_override", "models_dir", "GP_FEATURES", "ArmParams",
+    "ChaserParams", "CollectConfig", "ControllersConfig", "GPConfig", "MetricsConfig",
     "MjcfBodyNominal", "MjcfJointExtra", "MjcfNominal", "MjcfPayload", "MjcfTruth", "MonteCarloConfig",
-    "NFTTSMConfig", "PIDConfig", "PlantConfig", "Scenario", "SensorsConfig", "SimulationConfig",
-    "TaskReference", "PLANT_SECTIONS", "register_plant_sections",
+    "PlantConfig", "Scenario", "SensorsConfig", "SimulationConfig",
+    "TaskReference", "PLANT_SECTIONS", "register_plant_sections", "CONTROLLER_SECTIONS", "CombinationConfig",
+    "ControllerSection", "controller_section",
 ]  # fmt: skip

@@ -14,7 +14,15 @@ from .checks import MAX_ABS_NUMBER, format_number
 INTERNAL_FIELDS = ("source", "raw", "lineage")  # set by the loader, never read from a file
 
 
+def resolved(tp: Any) -> Any:
+    """The type a value is built as: ``tp``, or the type a registry assembles for it now (a class with
+    ``__config_type__``, e.g. ``ControllersConfig`` from the registered controller sections)."""
+    assemble = getattr(tp, "__config_type__", None) if isinstance(tp, type) else None
+    return assemble() if assemble is not None else tp
+
+
 def _type_name(tp: Any) -> str:
+    tp = resolved(tp)
     origin = typing.get_origin(tp)
     if tp is float:
         return "a number"
@@ -36,6 +44,7 @@ def _type_name(tp: Any) -> str:
 
 
 def _convert(tp: Any, value: Any, source: str, path: str) -> Any:
+    tp = resolved(tp)
     origin = typing.get_origin(tp)
     args = typing.get_args(tp)
     if origin in (typing.Union, types.UnionType):

@@ -17,7 +17,7 @@ from ..errors import ConfigError
 from . import scenarios
 from .convert import broadcast, build, show
 from .formula import Formula, FormulaError
-from .rules import AXIS_NAME, check_baselines, check_horizon, check_nfttsm, check_sensors, check_task_reference
+from .rules import AXIS_NAME, check_controller_sections, check_horizon, check_sensors, check_task_reference
 from .sections import GP_FEATURES, PLANT_SECTIONS, Scenario
 
 
@@ -64,8 +64,7 @@ def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
             raise ConfigError(source, "plant.payload_mass", str(exc)) from None
     sc = dataclasses.replace(broadcast(sc, n, source, ""), source=source, raw=data)
     sc.param_objects()  # validates plant.true / plant.nominal
-    check_nfttsm(sc.controllers.nfttsm, source)
-    check_baselines(sc.controllers, source)
+    check_controller_sections(sc.controllers, source)
     if sc.simulation.dt > sc.simulation.duration:
         raise ConfigError(source, "simulation.dt", "must not exceed simulation.duration")
     check_horizon(sc, source)

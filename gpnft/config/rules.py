@@ -1,8 +1,9 @@
-"""Rules across fields that need no plant model: the control law's exponent conditions
-(docs/theory.md), finite formulas over the horizon, sensor limits."""
+"""Rules across fields that need no plant model: each controller section's own rules (declared
+beside its law), finite formulas over the horizon, sensor limits."""
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from typing import Any
 
@@ -11,7 +12,7 @@ import numpy as np
 from ..errors import ConfigError
 from .checks import MASS_RANGE, MAX_ABS_NUMBER, MAX_STEPS, format_number
 from .formula import Formula, FormulaError
-from .sections import ControllersConfig, NFTTSMConfig, Scenario, SensorsConfig, TaskReference
+from .sections import Scenario, SensorsConfig, TaskReference
 
 
 def check_rules(rules: list[tuple[str, Any, str]], path: str, source: str, why: str) -> None:
@@ -22,39 +23,13 @@ def check_rules(rules: list[tuple[str, Any, str]], path: str, source: str, why: 
             raise ConfigError(source, f"{path}.{name}", f"{msg} ({why})")
 
 
-def check_nfttsm(c: NFTTSMConfig, source: str) -> None:
-    rules = [
-        ("alpha", lambda: c.alpha > 0, "must be > 0"),
-        ("beta", lambda: c.beta > 0, "must be > 0"),
-        ("r", lambda: c.r > 1, "must be > 1"),
-        ("rho2", lambda: c.rho2 > 1, "must be > 1"),
-        ("e", lambda: c.e * c.r > 1, "must satisfy e*r > 1"),
-        ("p", lambda: 1 / c.rho2 < c.p * c.r < 1, "must satisfy 1/rho2 < p*r < 1"),
-        ("rho4", lambda: c.rho4 > 1, "must be > 1"),
-        ("rho1", lambda: 0 < c.rho1 and c.rho4 * c.rho1 < 1, "must satisfy 0 < rho1 and rho4*rho1 < 1"),
-        ("rho3", lambda: 1 < c.rho3 * c.rho4 < c.rho4, "must satisfy 1 < rho3*rho4 < rho4"),
-        ("rho5", lambda: c.rho5 > 0, "must be > 0"),
-        ("rho6", lambda: c.rho6 > 0, "must be > 0"),
-        ("theta", lambda: 0 < c.theta < 1, "must be in (0, 1)"),
-        ("psi", lambda: 0 < c.psi < 1, "must be in (0, 1)"),
-    ]
-    check_rules(rules, "controllers.nfttsm", source, "docs/theory.md#law-25")
-
-
-def check_baselines(cc: ControllersConfig, source: str) -> None:
-    """The exponent conditions of the baselines' terminal surfaces (docs/theory.md#baseline-41, #baseline-42)."""
-    if cc.eso_ntsm is not None:
-        g = cc.eso_ntsm
-        check_rules(
-            [("gamma", lambda: 1 < g.gamma < 2, "must satisfy 1 < gamma < 2")], "controllers.eso_ntsm", source, "NTSM surface"
-        )
-    if cc.anftsm is not None:
-        a = cc.anftsm
-        rules = [
-            ("xi1", lambda: 1 < a.xi1 < 2, "must satisfy 1 < xi1 < 2"),
-            ("xi2", lambda: a.xi2 > a.xi1, "must satisfy xi2 > xi1"),
-        ]
-        check_rules(rules, "controllers.anftsm", source, "fast terminal surface")
+def check_controller_sections(controllers, source: str) -> None:
+    """Each configured ``controllers.<section>``'s rules across fields (its class's ``check(source)``,
+    declared beside the law that reads it), in the order of the scenario's fields."""
+    for f in dataclasses.fields(controllers):
+        check = getattr(getattr(controllers, f.name), "check", None)
+        if check is not None:
+            check(source)
 
 
 AXIS_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.-]{0,31}")

@@ -6,7 +6,9 @@ a YAML mapping and checks the rules that need no model, the plants layer the one
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import dataclasses
+from dataclasses import dataclass, field, make_dataclass
+from functools import cache
 from typing import Any, Literal
 
 from .checks import (
@@ -174,76 +176,6 @@ class SimulationConfig:
 
 
 @dataclass(frozen=True)
-class NFTTSMConfig:
-    """Parameters of the control law (25) (docs/theory.md#law-25)."""
-
-    alpha: float
-    beta: float
-    p: float
-    e: float
-    r: float
-    rho1: float
-    rho2: float
-    rho3: float
-    rho4: float
-    rho5: float
-    rho6: float
-    eps: float = field(metadata=_check(positive))
-    K_c: Vec = field(metadata=_check(nonneg))
-    k_var: float = field(default=0.0, metadata=_check(nonneg))
-    K_max: Vec = field(default_factory=lambda: [1.0e9], metadata=_check(positive))
-    D_bar: float = 0.0
-    theta: float = 0.5  # θ in (0, 1) of the fixed-time bound T_max (docs/theory.md#bound; gpnft/sim/bound.py)
-    psi: float = 0.5  # ψ in (0, 1) of the same bound
-
-
-@dataclass(frozen=True)
-class PIDConfig:
-    kp: Vec = field(metadata=_check(nonneg))
-    ki: Vec = field(metadata=_check(nonneg))
-    kd: Vec = field(metadata=_check(nonneg))
-
-
-@dataclass(frozen=True)
-class ESONTSMConfig:
-    """Baseline (41): NTSM surface with a third-order extended state observer."""
-
-    sigma: float = field(metadata=_check(positive))
-    gamma: float = field(metadata=_check(positive))
-    K1: Vec = field(metadata=_check(nonneg))
-    K2: Vec = field(metadata=_check(nonneg))
-    rho: float = field(metadata=_check(positive))
-    observer_bandwidth: float = field(metadata=_check(positive))
-    xi: float = field(default=0.0, metadata=_check(nonneg))
-    eps: float = field(default=0.01, metadata=_check(positive))
-    # reading of the switching factor (docs/theory.md#baseline-41): "derived" (σ/γ)|δ2|^(1-γ), the one
-    # that gives s' = -K1 s - K2 tanh(s/ρ); "printed" (γ/σ)|δ2|^(γ-1), as the damaged print reads
-    switching_factor: Literal["derived", "printed"] = "derived"
-
-
-@dataclass(frozen=True)
-class ANFTSMConfig:
-    """Baseline (42): adaptive non-singular fast terminal sliding mode."""
-
-    xi1: float
-    xi2: float
-    varsigma: float = field(metadata=_check(nonneg))
-    k1: float = field(metadata=_check(positive))
-    k2: float = field(metadata=_check(positive))
-    k: Vec = field(metadata=_check(nonneg))
-    lambda0: float = field(metadata=_check(nonneg))
-    lambda1: float = field(metadata=_check(nonneg))
-    lambda2: float = field(metadata=_check(nonneg))
-    boundary_layer: float = field(default=0.0, metadata=_check(nonneg))
-    eps: float = field(default=0.01, metadata=_check(positive))
-    # readings of the adaptive laws (docs/theory.md#baseline-42): the exponent of |δ2| in them, "xi2"
-    # (|δ2|^(ξ2-1), as printed) or "xi1" (|δ2|^(ξ1-1), the Lyapunov derivative's); and |q|, |q'|², "joint"
-    # (per joint) or "vector" (the Euclidean norms ‖q‖, ‖q'‖², the same for every joint)
-    adaptive_exponent: Literal["xi2", "xi1"] = "xi2"
-    norms: Literal["joint", "vector"] = "joint"
-
-
-@dataclass(frozen=True)
 class CombinationConfig:
     """A controller named by the config: a control law and an estimator of d (docs/controllers.md)."""
 
@@ -253,12 +185,78 @@ class CombinationConfig:
 
 
 @dataclass(frozen=True)
+class ControllerSection:
+    """A ``controllers.<name>`` section a control law or estimator declares in its own module
+    (:func:`controller_section`): its dataclass, and whether every scenario must have it."""
+
+    name: str
+    cls: type
+    required: bool = False
+
+
+# name -> ControllerSection, registered by the modules that read them (gpnft/controllers/*.py); its
+# first read imports the built-in families (gpnft/config/registries.py)
+CONTROLLER_SECTIONS: Catalogue = Catalogue("controller sections")
+
+
+def controller_section(name: str, *, required: bool = False):
+    """Class decorator: the dataclass is the scenario's ``controllers.<name>`` section.
+
+    Its fields (type hints, defaults, ``check`` metadata) are the section's schema; a method
+    ``check(self, source)`` (optional) runs the rules across its fields at load, raising
+    :class:`~gpnft.errors.ConfigError`. ``required``: every scenario must configure it.
+    """
+
+    def declare(cls: type) -> type:
+        CONTROLLER_SECTIONS.register(name, ControllerSection(name, cls, required))
+        return cls
+
+    return declare
+
+
 class ControllersConfig:
-    nfttsm: NFTTSMConfig
-    pid: PIDConfig
-    eso_ntsm: ESONTSMConfig | None = None
-    anftsm: ANFTSMConfig | None = None
-    combinations: dict[str, CombinationConfig] | None = None  # name -> {law, estimator} (gpnft/controllers/registry.py)
+    """``controllers``: one section per registered controller section, and ``combinations``.
+
+    The type a scenario's ``controllers`` mapping is built as is assembled from
+    :data:`CONTROLLER_SECTIONS` when asked (:meth:`assembled`): a frozen dataclass with a field per
+    section (the required ones first, the others default to None; in the order registered), then
+    ``combinations``. A section
+    registered later is in the next one assembled. This class itself is the name scenarios and
+    the JSON Schema refer to; its instances are of the assembled type.
+    """
+
+    @staticmethod
+    def assembled() -> type:
+        return _assembled_controllers(tuple(CONTROLLER_SECTIONS.values()))
+
+    @classmethod
+    def __get_pydantic_core_schema__(cls, source: Any, handler: Any) -> Any:
+        return handler.generate_schema(cls.assembled())
+
+    __config_type__ = assembled
+
+
+@cache
+def _assembled_controllers(sections: tuple[ControllerSection, ...]) -> type:
+    ordered = [s for s in sections if s.required] + [s for s in sections if not s.required]
+    fields: list[tuple] = [
+        (s.name, s.cls) if s.required else (s.name, s.cls | None, field(default=None)) for s in ordered
+    ]
+    # name -> {law, estimator} (gpnft/controllers/registry.py)
+    fields.append(("combinations", dict[str, CombinationConfig] | None, field(default=None)))
+    cls = make_dataclass("ControllersConfig", fields, frozen=True, namespace={"__reduce__": _reduce_controllers})
+    cls.__module__ = __name__
+    cls.__doc__ = "The scenario's controller sections: " + ", ".join(s.name for s in ordered) + ", and combinations."
+    return cls
+
+
+def _reduce_controllers(self):
+    return _rebuild_controllers, ({f.name: getattr(self, f.name) for f in dataclasses.fields(self)},)
+
+
+def _rebuild_controllers(values: dict):
+    """Unpickling: the same values in the type assembled here (the built-in sections are registered in every process)."""
+    return ControllersConfig.assembled()(**values)
 
 
 GP_FEATURES = ("qdd", "qd", "q", "t", "phase")

@@ -14,12 +14,47 @@ The adaptive gains are integrated with explicit Euler; their rates are >= 0 by c
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass, field
+from typing import Literal
 
 import numpy as np
 
-from ..config import ANFTSMConfig
+from ..config.checks import check as _check
+from ..config.checks import nonneg, positive
+from ..config.rules import check_rules
+from ..config.sections import controller_section
 from .base import Controller, StepInput
+from .registry import Law, register_law
+
+
+@controller_section("anftsm")
+@dataclass(frozen=True)
+class ANFTSMConfig:
+    """Baseline (42): adaptive non-singular fast terminal sliding mode."""
+
+    xi1: float
+    xi2: float
+    varsigma: float = field(metadata=_check(nonneg))
+    k1: float = field(metadata=_check(positive))
+    k2: float = field(metadata=_check(positive))
+    k: list[float] = field(metadata=_check(nonneg))
+    lambda0: float = field(metadata=_check(nonneg))
+    lambda1: float = field(metadata=_check(nonneg))
+    lambda2: float = field(metadata=_check(nonneg))
+    boundary_layer: float = field(default=0.0, metadata=_check(nonneg))
+    eps: float = field(default=0.01, metadata=_check(positive))
+    # readings of the adaptive laws (docs/theory.md#baseline-42): the exponent of |δ2| in them, "xi2"
+    # (|δ2|^(ξ2-1), as printed) or "xi1" (|δ2|^(ξ1-1), the Lyapunov derivative's); and |q|, |q'|², "joint"
+    # (per joint) or "vector" (the Euclidean norms ‖q‖, ‖q'‖², the same for every joint)
+    adaptive_exponent: Literal["xi2", "xi1"] = "xi2"
+    norms: Literal["joint", "vector"] = "joint"
+
+    def check(self, source: str) -> None:
+        rules = [
+            ("xi1", lambda: 1 < self.xi1 < 2, "must satisfy 1 < xi1 < 2"),
+            ("xi2", lambda: self.xi2 > self.xi1, "must satisfy xi2 > xi1"),
+        ]
+        check_rules(rules, "controllers.anftsm", source, "fast terminal surface")
 
 
 class ANFTSM(Controller):
@@ -105,3 +140,9 @@ class ANFTSM(Controller):
 
     def params(self) -> dict:
         return {"law": "ANFTSM (42)", **asdict(self.cfg)}
+
+
+register_law(
+    Law("anftsm", "(42)", "anftsm", lambda cfg, est, name: ANFTSM(cfg), {"k": ("k",)}, ("none",),
+        "adaptive non-singular fast terminal sliding mode")
+)  # fmt: skip

@@ -14,14 +14,41 @@ K_GP term: an estimator's variance is recorded, not used (docs/controllers.md).
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass, field
+from typing import Literal
 
 import numpy as np
 
-from ..config import ESONTSMConfig
+from ..config.checks import check as _check
+from ..config.checks import nonneg, positive
+from ..config.rules import check_rules
+from ..config.sections import controller_section
 from ..kernels import law25, law41
 from .base import Controller, StepInput, clip_by_max_min
 from .estimators import ESOEstimate, Estimator
+from .registry import ALL_ESTIMATORS, Law, register_law
+
+
+@controller_section("eso_ntsm")
+@dataclass(frozen=True)
+class ESONTSMConfig:
+    """Baseline (41): NTSM surface with a third-order extended state observer."""
+
+    sigma: float = field(metadata=_check(positive))
+    gamma: float = field(metadata=_check(positive))
+    K1: list[float] = field(metadata=_check(nonneg))
+    K2: list[float] = field(metadata=_check(nonneg))
+    rho: float = field(metadata=_check(positive))
+    observer_bandwidth: float = field(metadata=_check(positive))
+    xi: float = field(default=0.0, metadata=_check(nonneg))
+    eps: float = field(default=0.01, metadata=_check(positive))
+    # reading of the switching factor (docs/theory.md#baseline-41): "derived" (σ/γ)|δ2|^(1-γ), the one
+    # that gives s' = -K1 s - K2 tanh(s/ρ); "printed" (γ/σ)|δ2|^(γ-1), as the damaged print reads
+    switching_factor: Literal["derived", "printed"] = "derived"
+
+    def check(self, source: str) -> None:
+        rule = ("gamma", lambda: 1 < self.gamma < 2, "must satisfy 1 < gamma < 2")
+        check_rules([rule], "controllers.eso_ntsm", source, "NTSM surface")
 
 
 class ESONTSM(Controller):
@@ -120,3 +147,15 @@ def _compiled_law(c: ESONTSMConfig, n: int, u_low: np.ndarray, u_high: np.ndarra
     command(scratch.data, C, one, one.copy(), v)
     finish(C, one, v, a)
     return command, finish, C, v, a
+
+
+def _law41(cfg: ESONTSMConfig, est: Estimator | None, name: str) -> ESONTSM:
+    from .estimators import NoEstimate
+
+    return ESONTSM(cfg, est if est is not None else NoEstimate(), name)
+
+
+register_law(
+    Law("ntsm41", "(41)", "eso_ntsm", _law41, {"K": ("K1", "K2"), "sigma": ("sigma",)}, ALL_ESTIMATORS,
+        "NTSM surface, the compensation d̂ inside the equivalent control")
+)  # fmt: skip

@@ -38,6 +38,7 @@ import numpy as np
 
 from .base import StepInput
 from .eso import ESO
+from .registry import EstimatorKind, register_estimator
 
 
 class Estimator(Protocol):
@@ -193,3 +194,17 @@ def _compiled_observer(bandwidth: float, dt: float, n: int, u_low: np.ndarray, u
     update(scratch.data, C, Z, one, one)
     update_b(scratch.data, C, Z, one)
     return update, update_b, C
+
+
+def _eso(scenario, gp) -> ESOEstimate:
+    return ESOEstimate(scenario.controllers.eso_ntsm.observer_bandwidth, gp=GPEstimate(gp) if gp is not None else None)
+
+
+for _kind in (
+    EstimatorKind("none", lambda sc, gp: None, False, (), "no estimate: d̂ = 0"),
+    EstimatorKind("gp", lambda sc, gp: GPEstimate(gp), True, (),
+                  "the GP's mean and variance of d (gp section: exact, sparse or online)"),
+    EstimatorKind("eso", _eso, False, ("eso_ntsm",), "third-order ESO, bandwidth controllers.eso_ntsm.observer_bandwidth"),
+    EstimatorKind("gp+eso", _eso, True, ("eso_ntsm",), "GP mean plus an ESO on the GP's residual d - μ_GP"),
+):  # fmt: skip
+    register_estimator(_kind)

@@ -7,16 +7,65 @@ GP-NFTTSM with the GP's mean and variance, TDE, the ESO, the ESO on the GP's res
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..config import NFTTSMConfig
+from ..config.checks import check as _check
+from ..config.checks import nonneg, positive
+from ..config.rules import check_rules
+from ..config.sections import controller_section
 from ..kernels import law25
 from .base import Controller, StepInput, clip_by_max_min
 from .estimators import Estimator, as_estimator
+from .registry import ALL_ESTIMATORS, Law, register_law
 
 TINY = np.finfo(float).tiny
+
+
+@controller_section("nfttsm", required=True)
+@dataclass(frozen=True)
+class NFTTSMConfig:
+    """Parameters of the control law (25) (docs/theory.md#law-25)."""
+
+    alpha: float
+    beta: float
+    p: float
+    e: float
+    r: float
+    rho1: float
+    rho2: float
+    rho3: float
+    rho4: float
+    rho5: float
+    rho6: float
+    eps: float = field(metadata=_check(positive))
+    K_c: list[float] = field(metadata=_check(nonneg))
+    k_var: float = field(default=0.0, metadata=_check(nonneg))
+    K_max: list[float] = field(default_factory=lambda: [1.0e9], metadata=_check(positive))
+    D_bar: float = 0.0
+    theta: float = 0.5  # θ in (0, 1) of the fixed-time bound T_max (docs/theory.md#bound; gpnft/sim/bound.py)
+    psi: float = 0.5  # ψ in (0, 1) of the same bound
+
+    def check(self, source: str) -> None:
+        """The exponent and gain conditions of the surface and law (docs/theory.md#law-25)."""
+        c = self
+        rules = [
+            ("alpha", lambda: c.alpha > 0, "must be > 0"),
+            ("beta", lambda: c.beta > 0, "must be > 0"),
+            ("r", lambda: c.r > 1, "must be > 1"),
+            ("rho2", lambda: c.rho2 > 1, "must be > 1"),
+            ("e", lambda: c.e * c.r > 1, "must satisfy e*r > 1"),
+            ("p", lambda: 1 / c.rho2 < c.p * c.r < 1, "must satisfy 1/rho2 < p*r < 1"),
+            ("rho4", lambda: c.rho4 > 1, "must be > 1"),
+            ("rho1", lambda: 0 < c.rho1 and c.rho4 * c.rho1 < 1, "must satisfy 0 < rho1 and rho4*rho1 < 1"),
+            ("rho3", lambda: 1 < c.rho3 * c.rho4 < c.rho4, "must satisfy 1 < rho3*rho4 < rho4"),
+            ("rho5", lambda: c.rho5 > 0, "must be > 0"),
+            ("rho6", lambda: c.rho6 > 0, "must be > 0"),
+            ("theta", lambda: 0 < c.theta < 1, "must be in (0, 1)"),
+            ("psi", lambda: 0 < c.psi < 1, "must be in (0, 1)"),
+        ]
+        check_rules(rules, "controllers.nfttsm", source, "docs/theory.md#law-25")
 
 
 def surface_terms(c: NFTTSMConfig, d1: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -211,3 +260,9 @@ class _LawBuffers:
             W, W[0], W[1], W[2], SG[0], SG[1], RR, v, w, sgs, tmp,
         )  # fmt: skip
         self.clip_by_max_min = clip_by_max_min(u_low, u_high)
+
+
+register_law(
+    Law("nfttsm", "(25)", "nfttsm", NFTTSM, {"alpha+beta": ("alpha", "beta")}, ALL_ESTIMATORS,
+        "non-singular fixed-time terminal sliding mode, K_GP = clip(K_c + k_var var, K_max)")
+)  # fmt: skip

@@ -14,6 +14,7 @@ import numpy as np
 
 from .base import StepInput
 from .estimators import NoEstimate
+from .registry import EstimatorKind, register_estimator
 
 
 class TimeDelayEstimate(NoEstimate):
@@ -53,3 +54,13 @@ class TimeDelayEstimate(NoEstimate):
 def OneStepLateTruth() -> TimeDelayEstimate:  # noqa: N802 - named as the compensator it builds
     """The oracle: :class:`TimeDelayEstimate` on the true state."""
     return TimeDelayEstimate(truth=True)
+
+
+register_estimator(
+    EstimatorKind("tde", lambda sc, gp: TimeDelayEstimate(truth=False), False, (),
+                  "time-delay estimate d̂_k = d_k-1 from the measured signals")
+)  # fmt: skip
+register_estimator(
+    EstimatorKind("oracle", lambda sc, gp: TimeDelayEstimate(truth=True), False, (),
+                  "d_k-1 from the true state: the exact-information bound")
+)  # fmt: skip

@@ -2,13 +2,24 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..config import PIDConfig
+from ..config.checks import check as _check
+from ..config.checks import nonneg
+from ..config.sections import controller_section
 from ..kernels import pid as pid_kernel
 from .base import Controller, StepInput, clip_by_max_min
+from .registry import Law, register_law
+
+
+@controller_section("pid", required=True)
+@dataclass(frozen=True)
+class PIDConfig:
+    kp: list[float] = field(metadata=_check(nonneg))
+    ki: list[float] = field(metadata=_check(nonneg))
+    kd: list[float] = field(metadata=_check(nonneg))
 
 
 class PID(Controller):
@@ -80,3 +91,9 @@ def _compiled(kp, ki, kd, u_low, u_high, dt) -> tuple | None:
     G = pid_kernel.gains(np.broadcast_to(kp, (n,)), np.broadcast_to(ki, (n,)), np.broadcast_to(kd, (n,)), u_low, u_high)
     k(StepInput(n).data, G, np.zeros(n), np.zeros(n), dt)
     return k, G
+
+
+register_law(
+    Law("pid", "", "pid", lambda cfg, est, name: PID(cfg), {"gain": ("kp", "ki", "kd")}, ("none",),
+        "PID on the tracking error, conditional integration")
+)  # fmt: skip

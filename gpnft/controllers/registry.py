@@ -1,7 +1,12 @@
-"""Every controller declared once: control laws, estimators of d, and the named pairs (presets).
+"""The registries of controllers: control laws, estimators of d, and the named pairs.
 
 A controller is a control law combined with an estimate of the lumped disturbance d
-(gpnft/controllers/estimators.py). This module declares
+(gpnft/controllers/estimators.py). Each is declared once, in the module that defines it, by one
+call of this module (:func:`register_law` in nfttsm.py, eso_ntsm.py, anftsm.py, pid.py;
+:func:`register_estimator` in estimators.py and oracle.py; the named pairs in presets.py); the
+section of parameters a law reads is declared beside it with ``config.controller_section``.
+The tables are :class:`~gpnft.config.registries.Catalogue` objects: their first read imports every
+built-in family (gpnft/catalogue.py), so no reader depends on what was imported before it. They hold
 
 - the **laws**: name, equation, config section (``controllers.<section>``), factory, the gain knobs
   ``gpnft front`` scales, and the estimators the law can use;
@@ -16,19 +21,14 @@ these tables. A controller that is not a law × estimator pair registers a facto
 
 from __future__ import annotations
 
-import importlib
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..config.registries import Names
+from ..config.registries import Catalogue, Names
 from ..errors import ConfigError, GpnftError
-
-
-def _cls(module: str, name: str) -> Callable:
-    """The class ``name`` of ``gpnft.controllers.<module>``, imported when first called."""
-    return lambda *a, **kw: getattr(importlib.import_module(f"gpnft.controllers.{module}"), name)(*a, **kw)
 
 
 @dataclass(frozen=True)
@@ -74,21 +74,24 @@ class ControllerSpec:
     compare_default: bool = False  # run by ``gpnft compare`` without --controllers
 
 
-LAWS: dict[str, Law] = {}
-ESTIMATORS: dict[str, EstimatorKind] = {}
-CONTROLLERS: dict[str, ControllerSpec] = {}
+LAWS: Catalogue = Catalogue("control laws")  # name -> Law
+ESTIMATORS: Catalogue = Catalogue("estimators of d")  # name -> EstimatorKind
+CONTROLLERS: Catalogue = Catalogue("controllers")  # name -> ControllerSpec
 # live views of the names (a name registered later is in them): never a copy taken at import
 ALL_ESTIMATORS = Names(ESTIMATORS)
 CONTROLLER_NAMES = Names(CONTROLLERS)
 
 
 def register_law(law: Law) -> Law:
-    LAWS[law.name] = law
+    """Declare a control law (in the module that defines it)."""
+    LAWS.register(law.name, law)
     return law
 
 
 def register_estimator(kind: EstimatorKind) -> EstimatorKind:
-    ESTIMATORS[kind.name] = kind
+    """Declare an estimator of d (in the module that defines it): every law whose ``estimators`` is
+    :data:`ALL_ESTIMATORS` accepts it, whenever it is registered."""
+    ESTIMATORS.register(kind.name, kind)
     return kind
 
 
@@ -96,12 +99,13 @@ def register(spec: ControllerSpec) -> ControllerSpec:
     """Add a controller name (an existing name is replaced: a test may register and remove its own)."""
     if spec.factory is None:
         _check_pair(spec.law, spec.estimator, f"controller '{spec.name}'")
-    CONTROLLERS[spec.name] = spec
+    CONTROLLERS.register(spec.name, spec)
     return spec
 
 
 def unregister(name: str) -> None:
-    CONTROLLERS.pop(name, None)
+    if name in CONTROLLERS:
+        del CONTROLLERS[name]
 
 
 def _check_pair(law: str | None, estimator: str, what: str) -> None:
@@ -214,6 +218,34 @@ def markdown_table() -> str:
     return "\n".join(lines)
 
 
+def describe_controllers(scenario) -> str:
+    """Markdown for ``gpnft describe``: every controller (registered or the scenario's own), the
+    law, estimator and sections it reads, whether this scenario configures them; then each
+    configured ``controllers.<section>`` with its values."""
+    lines = ["## Controllers", "", "| controller | law | estimator | reads | needs a GP | in this scenario |"]
+    lines.append("|---|---|---|---|---|---|")
+    for name in names(scenario):
+        spec = lookup(name, scenario)
+        missing = missing_section(spec, scenario)
+        law = f"{spec.law} {LAWS[spec.law].equation}".strip() if spec.law else "own"
+        reads = ", ".join(f"controllers.{s}" for s in sections(spec)) or "-"
+        runs = "yes" if missing is None else f"no: controllers.{missing} not configured"
+        lines.append(f"| `{name}` | {law} | {spec.estimator} | {reads} | {'yes' if needs_gp(spec) else 'no'} | {runs} |")
+    for f in dataclasses.fields(scenario.controllers):
+        section = getattr(scenario.controllers, f.name)
+        if section is None or not dataclasses.is_dataclass(section):
+            continue
+        values = ", ".join(f"{k} = {_short(v)}" for k, v in dataclasses.asdict(section).items())
+        lines += ["", f"`controllers.{f.name}`: {values}"]
+    return "\n".join(lines)
+
+
+def _short(v: Any) -> str:
+    if isinstance(v, list):
+        return "[" + ", ".join(_short(x) for x in v) + "]"
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
 def annotate_schema(schema: dict) -> dict:
     """The scenario JSON Schema (gpnft.config.schema) with the registry's names: the laws and estimators
     a ``controllers.combinations`` entry may take (the config layer, below this one, cannot list them)."""
@@ -231,79 +263,3 @@ def annotate_schema(schema: dict) -> dict:
 
 def help_text() -> str:
     return ", ".join(CONTROLLERS) + " (or a controllers.combinations entry of the config)"
-
-
-# ----------------------------------------------------------------------------- the estimators
-
-
-def _gp(scenario, gp):
-    from .estimators import GPEstimate
-
-    return GPEstimate(gp)
-
-
-def _eso(scenario, gp):
-    from .estimators import ESOEstimate, GPEstimate
-
-    return ESOEstimate(scenario.controllers.eso_ntsm.observer_bandwidth, gp=GPEstimate(gp) if gp is not None else None)
-
-
-def _tde(truth: bool):
-    def make(scenario, gp):
-        from .oracle import TimeDelayEstimate
-
-        return TimeDelayEstimate(truth=truth)
-
-    return make
-
-
-for _k in (
-    EstimatorKind("none", lambda sc, gp: None, False, (), "no estimate: d̂ = 0"),
-    EstimatorKind("gp", _gp, True, (), "the GP's mean and variance of d (gp section: exact, sparse or online)"),
-    EstimatorKind("tde", _tde(False), False, (), "time-delay estimate d̂_k = d_k-1 from the measured signals"),
-    EstimatorKind("oracle", _tde(True), False, (), "d_k-1 from the true state: the exact-information bound"),
-    EstimatorKind("eso", _eso, False, ("eso_ntsm",), "third-order ESO, bandwidth controllers.eso_ntsm.observer_bandwidth"),
-    EstimatorKind("gp+eso", _eso, True, ("eso_ntsm",), "GP mean plus an ESO on the GP's residual d - μ_GP"),
-):
-    register_estimator(_k)
-
-
-# ----------------------------------------------------------------------------- the laws
-
-
-def _ntsm41(cfg, est, name):
-    from .eso_ntsm import ESONTSM
-    from .estimators import NoEstimate
-
-    return ESONTSM(cfg, est if est is not None else NoEstimate(), name)
-
-
-for _law in (
-    Law("nfttsm", "(25)", "nfttsm", _cls("nfttsm", "NFTTSM"), {"alpha+beta": ("alpha", "beta")}, ALL_ESTIMATORS,
-        "non-singular fixed-time terminal sliding mode, K_GP = clip(K_c + k_var var, K_max)"),
-    Law("ntsm41", "(41)", "eso_ntsm", _ntsm41, {"K": ("K1", "K2"), "sigma": ("sigma",)}, ALL_ESTIMATORS,
-        "NTSM surface, the compensation d̂ inside the equivalent control"),
-    Law("anftsm", "(42)", "anftsm", lambda cfg, est, name: _cls("anftsm", "ANFTSM")(cfg), {"k": ("k",)}, ("none",),
-        "adaptive non-singular fast terminal sliding mode"),
-    Law("pid", "", "pid", lambda cfg, est, name: _cls("pid", "PID")(cfg), {"gain": ("kp", "ki", "kd")}, ("none",),
-        "PID on the tracking error, conditional integration"),
-):  # fmt: skip
-    register_law(_law)
-
-
-# ----------------------------------------------------------------------------- the presets
-
-for _name, _law_name, _est, _desc, _default in (
-    ("gp-nfttsm", "nfttsm", "gp", "law (25) with the GP's mean and variance (the paper's GP-NFTTSM)", True),
-    ("nfttsm", "nfttsm", "none", "law (25) without compensation (the paper's u_wGPR)", True),
-    ("eso-ntsm", "ntsm41", "eso", "baseline (41): NTSM with its extended state observer", True),
-    ("anftsm", "anftsm", "none", "baseline (42): adaptive NFTSM", True),
-    ("pid", "pid", "none", "PID", True),
-    ("oracle-nfttsm", "nfttsm", "oracle", "law (25) with d_k-1 of the true state (exact-information bound)", False),
-    ("tde-nfttsm", "nfttsm", "tde", "law (25) with the time-delay estimate from measured signals", False),
-    ("gp-eso-ntsm", "ntsm41", "gp+eso", "law (41) with the GP's mean and an ESO on its residual", False),
-    ("gp-eso-nfttsm", "nfttsm", "gp+eso", "law (25) with the GP's mean and an ESO on its residual", False),
-    ("gp-ntsm", "ntsm41", "gp", "law (41) with the GP's mean in place of its ESO", False),
-    ("eso-nfttsm", "nfttsm", "eso", "law (25) with the ESO of (41) in place of the GP", False),
-):
-    register(ControllerSpec(_name, _desc, _law_name, _est, compare_default=_default))

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 
-from ..config import NFTTSMConfig
+from ..controllers.nfttsm import NFTTSMConfig
 
 LAW_25 = "NFTTSM (25)"
 
