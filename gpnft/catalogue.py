@@ -3,7 +3,7 @@
 - ``gpnft.controllers``: the control laws with their parameter sections (nfttsm.py, eso_ntsm.py,
   anftsm.py, pid.py), the estimators of d (estimators.py, oracle.py), the named controllers
   (presets.py);
-- ``gpnft.gp.methods``: the GP methods (``gp.method``);
+- ``gpnft.gp.config``: the scenario's ``gp`` section; ``gpnft.gp.methods``: the GP methods (``gp.method``);
 - ``gpnft.plants.kinds``: the plant kinds (``plant.kind``) and their config sections.
 
 Each family registers itself in the module that declares it; this module only imports them.
@@ -16,11 +16,12 @@ A family shipped later is one more line here.
 from __future__ import annotations
 
 from . import controllers  # its __init__ imports the laws, estimators and named pairs in the catalogue's order
+from .gp import config as gp_config
 from .gp import methods as gp_methods
 from .plants import kinds as plant_kinds
 
 FAMILIES = {
     "controllers": (controllers,),
-    "gp methods": (gp_methods,),
+    "gp": (gp_config, gp_methods),
     "plant kinds": (plant_kinds,),
 }

@@ -18,7 +18,7 @@ from . import scenarios
 from .convert import broadcast, build, show
 from .formula import Formula, FormulaError
 from .rules import AXIS_NAME, check_controller_sections, check_horizon, check_sensors, check_task_reference
-from .sections import GP_FEATURES, PLANT_SECTIONS, Scenario
+from .sections import PLANT_SECTIONS, SCENARIO_SECTIONS, Scenario
 
 
 def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
@@ -68,15 +68,10 @@ def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
     if sc.simulation.dt > sc.simulation.duration:
         raise ConfigError(source, "simulation.dt", "must not exceed simulation.duration")
     check_horizon(sc, source)
-    bad = [f for f in sc.gp.features if f not in GP_FEATURES]
-    if bad or not sc.gp.features:
-        raise ConfigError(source, "gp.features", f"got {show(sc.gp.features)}, allowed: {', '.join(GP_FEATURES)}")
-    if "phase" in sc.gp.features and not sc.gp.phase_periods:
-        raise ConfigError(source, "gp.phase_periods", "the 'phase' input needs at least one period (s)")
-    if not 0.0 <= sc.gp.holdout < 0.9:
-        raise ConfigError(source, "gp.holdout", "must be in [0, 0.9)")
-    if not 0.0 < sc.gp.forgetting <= 1.0:
-        raise ConfigError(source, "gp.forgetting", "must be in (0, 1]")
+    for slot in SCENARIO_SECTIONS:  # the sections higher layers declare (gp), with their own rules
+        check = getattr(getattr(sc, slot), "check", None)
+        if check is not None:
+            check(source)
     check_sensors(sc.sensors, sc.simulation.dt, source)
     ranges = {}
     for rng in ("q_range", "qd_range", "u_range"):

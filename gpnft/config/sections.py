@@ -17,7 +17,6 @@ from .checks import (
     MASS_RANGE,
     MAX_ACTUATOR_LIMIT,
     MAX_DURATION,
-    MAX_GP_POINTS,
     MAX_PASSIVE,
     MAX_SAMPLES,
     MAX_SEED,
@@ -259,40 +258,45 @@ def _rebuild_controllers(values: dict):
     return ControllersConfig.assembled()(**values)
 
 
-GP_FEATURES = ("qdd", "qd", "q", "t", "phase")
+# scenario field -> the section class a higher layer declares for it (``gp``: gpnft/gp/config.py); its
+# first read imports the built-in families (gpnft/config/registries.py)
+SCENARIO_SECTIONS: Catalogue = Catalogue("scenario sections")
 
 
-@dataclass(frozen=True)
-class GPConfig:
-    """Offline GP: its inputs, kernel and the online variance schedule."""
+def scenario_section(slot: str):
+    """Class decorator: the dataclass is the scenario's ``<slot>`` section (a field of :class:`Scenario`
+    typed by a :class:`RegisteredSection`). A method ``check(self, source)`` runs its cross-field rules."""
 
-    features: list[str] = field(default_factory=lambda: ["qdd", "qd", "q"])
-    phase_periods: Vec | None = field(default=None, metadata={"per_axis": False, "check": positive})
-    ard: bool = False
-    # ML-II starts beyond the first (gpnft/gp/multistart.py); 2 chosen on the zoo of published arms (docs/gp-speed.md)
-    restarts: int = field(default=2, metadata=_check(within(0, 100, lo_open=False)))
-    max_points: int = field(default=1005, metadata=_check(within(2, MAX_GP_POINTS, lo_open=False)))
-    noise_floor: float = field(default=1e-6, metadata=_check(within(0.0, 1.0)))  # standardised units
-    variance_every: int = field(default=1, metadata=_check(within(1, 1_000_000_000, lo_open=False)))
-    holdout: float = 0.2
-    # speed and online learning (docs/gp-speed.md)
-    # hyperparameters on this many points; 0 = all
-    fit_points: int = field(default=300, metadata=_check(within(0, MAX_GP_POINTS, lo_open=False)))
-    method: str = "sparse"  # per-step predictor of gp-nfttsm: a name in gpnft/gp/methods.py (exact, sparse, online)
-    # M, inducing points per output (sparse, online)
-    size: int = field(default=100, metadata=_check(within(1, MAX_GP_POINTS, lo_open=False)))
-    online: bool = False  # learn from each step's label d_k during the run
-    forgetting: float = 0.999  # per step, in (0, 1]: weights relax towards the prior by this factor
-    # random Fourier features of the online residual
-    budget: int = field(default=64, metadata=_check(within(1, 4096, lo_open=False)))
-    # the online part's prior std and label noise, counted per output in gp.online_units of d: "output" = the
-    # offline model's std of d_j (its y_std; a cold start: the labels' running RMS), "physical" = 1 (rad/s^2, m/s^2)
-    online_signal_std: float = field(default=1.0, metadata=_check(positive))
-    online_noise_std: float = field(default=1.0e-2, metadata=_check(positive))
-    online_units: Literal["output", "physical"] = "output"
-    online_length_scale: float | None = field(default=None, metadata=_check(positive))  # standardised; None: model's
-    cold_length_scale: Vec | None = field(default=None, metadata={"per_axis": False, "check": positive})  # SI units
-    seed: int = field(default=0, metadata=_check(within(0, MAX_SEED, lo_open=False)))  # random Fourier features
+    def declare(cls: type) -> type:
+        SCENARIO_SECTIONS.register(slot, cls)
+        return cls
+
+    return declare
+
+
+class RegisteredSection:
+    """A scenario field whose section class is declared by the layer that reads it (:func:`scenario_section`):
+    values are built as, and the JSON Schema shows, the class registered for :attr:`slot`."""
+
+    slot = ""
+
+    @classmethod
+    def __config_type__(cls) -> type:
+        return SCENARIO_SECTIONS[cls.slot]
+
+    @classmethod
+    def __get_pydantic_core_schema__(cls, source: Any, handler: Any) -> Any:
+        return handler.generate_schema(cls.__config_type__())
+
+    @classmethod
+    def default(cls) -> Any:
+        return cls.__config_type__()()
+
+
+class GPSection(RegisteredSection):
+    """``gp``: the GP's inputs, training and per-step method (declared in gpnft/gp/config.py)."""
+
+    slot = "gp"
 
 
 @dataclass(frozen=True)
@@ -384,7 +388,7 @@ class Scenario:
     reference: list[str] | TaskReference  # per-axis formulas of t, or a task-space path
     controllers: ControllersConfig
     metrics: MetricsConfig
-    gp: GPConfig = field(default_factory=GPConfig)
+    gp: GPSection = field(default_factory=GPSection.default)
     collect: CollectConfig = field(default_factory=CollectConfig)
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
     montecarlo: MonteCarloConfig = field(default_factory=MonteCarloConfig)

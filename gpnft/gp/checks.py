@@ -44,7 +44,8 @@ def short_repr(v: Any) -> str:
 
 def check_meta(meta: dict, path: str, n_inputs: int, n_outputs: int) -> None:
     """The metadata a dataset and a model share: scenario, axes, input layout, training defaults."""
-    from ..config import GP_FEATURES, MAX_GP_POINTS
+    from ..config import MAX_GP_POINTS
+    from .config import GP_FEATURES
     from .features import feature_names
 
     if not isinstance(meta.get("scenario"), str):
