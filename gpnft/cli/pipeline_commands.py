@@ -6,7 +6,6 @@ from pathlib import Path
 
 import typer
 
-from ..controllers.registry import help_text as _controllers_help
 from ..errors import GpnftError
 from ..sim.blas import blas_pool
 from .core import (
@@ -25,11 +24,22 @@ from .core import (
     open_viewer,
 )
 
+CONTROLLER_HELP = "A controller name: a registered one (gpnft describe CONFIG lists them) or a controllers.combinations entry"
+
+
+def complete_controller(incomplete: str) -> list[str]:
+    """Shell completion: the controller names registered when completion runs (never a copy taken at import)."""
+    from ..controllers.registry import names
+
+    return [n for n in names() if n.startswith(incomplete)]
+
 
 @app.command()
 def run(
     config: Path = typer.Argument(..., help=CONFIG_HELP),
-    controller: str = typer.Option("nfttsm", "--controller", "-c", help=_controllers_help()),
+    controller: str = typer.Option(
+        "nfttsm", "--controller", "-c", help=CONTROLLER_HELP, autocompletion=complete_controller
+    ),
     out: Path = typer.Option(Path("runs/latest"), "--out", "-o", help="Output folder"),
     model: Path | None = typer.Option(None, "--model", "-m", help=_MODEL_HELP),
     duration: float | None = typer.Option(None, help="Override simulation.duration (s)"),
