@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import platform
 from functools import cache
-from importlib import metadata
+
+__version__ = "0.1.0"  # the package's version: read by hatch (pyproject.toml) and re-exported as gpnft.__version__
 
 # distribution names whose versions are recorded beside every result
 DISTRIBUTIONS = ("mujoco", "numpy", "scipy", "scikit-learn", "rerun-sdk", "numba")
@@ -13,6 +13,8 @@ DISTRIBUTIONS = ("mujoco", "numpy", "scipy", "scikit-learn", "rerun-sdk", "numba
 @cache  # installed versions do not change while a process runs (a lookup costs ~30 ms)
 def installed_version(dist: str) -> str:
     """The installed distribution's version, or "not installed"."""
+    from importlib import metadata  # here, so ``import gpnft`` (which reads __version__) stays fast
+
     try:
         return metadata.version(dist)
     except metadata.PackageNotFoundError:
@@ -22,7 +24,8 @@ def installed_version(dist: str) -> str:
 def versions() -> dict[str, str]:
     """``{"gpnft": ..., "mujoco": ..., ..., "python": ..., "kernels": ...}``; read from the installed
     metadata (no imports). ``kernels``: "compiled" when the per-step kernels run (gpnft/kernels), else "numpy"."""
-    from . import __version__
+    import platform
+
     from .kernels.jit import enabled
 
     return {

@@ -60,8 +60,6 @@ def graph() -> dict[str, set[str]]:
 
 
 def layer_of(module: str) -> int:
-    if module == "gpnft":  # ``from .. import __version__``: the facade's one constant
-        return 0
     for i, (_, prefixes) in enumerate(LAYERS):
         if any(module == p or module.startswith(p + ".") for p in prefixes):
             return i

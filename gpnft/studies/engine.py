@@ -52,7 +52,7 @@ def worker_info() -> dict:
     import numpy
     import sklearn
 
-    from .. import __version__
+    from ..versions import __version__
 
     return {"gpnft": __version__, "mujoco": mujoco.__version__, "numpy": numpy.__version__, "scikit-learn": sklearn.__version__}
 
