@@ -3,7 +3,9 @@
 - ``gpnft.controllers``: the control laws with their parameter sections (nfttsm.py, eso_ntsm.py,
   anftsm.py, pid.py), the estimators of d (estimators.py, oracle.py), the named controllers
   (presets.py);
-- ``gpnft.gp.config``: the scenario's ``gp`` section; ``gpnft.gp.methods``: the GP methods (``gp.method``);
+- ``gpnft.gp.config``: the scenario's ``gp`` section; ``gpnft.gp.methods``: the GP methods (``gp.method``), whose check of
+  ``gp.method`` joins the scenario loader's checks here (``plants.scenario.SCENARIO_CHECKS``: plants and gp
+  are peers, neither imports the other);
 - ``gpnft.plants.kinds``: the plant kinds (``plant.kind``) and their config sections.
 
 Each family registers itself in the module that declares it; this module only imports them.
@@ -19,6 +21,9 @@ from . import controllers  # its __init__ imports the laws, estimators and named
 from .gp import config as gp_config
 from .gp import methods as gp_methods
 from .plants import kinds as plant_kinds
+from .plants.scenario import register_check
+
+register_check("gp.method", gp_methods.check_method)
 
 FAMILIES = {
     "controllers": (controllers,),

@@ -10,19 +10,37 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent.parent / "gpnft"
 
-# Lower layers first; a module may import its own layer's modules (peers inside one subpackage,
-# or the listed peers) and any lower layer, never a higher one.
+# Lower layers first; a module may import its own layer's modules (peers inside one subpackage)
+# and any lower layer, never a higher one. Layers on one level (plants, gp) are peers: neither
+# imports the other (both build on controllers and config; what joins them sits above, in catalogue and sim).
 LAYERS = [
     ("base", {"gpnft.errors", "gpnft.files", "gpnft.versions", "gpnft.kernels"}),
     ("config", {"gpnft.config"}),
     ("controllers", {"gpnft.controllers"}),
-    ("plants and gp", {"gpnft.plants", "gpnft.gp"}),
+    ("plants", {"gpnft.plants"}),
+    ("gp", {"gpnft.gp"}),
     ("catalogue", {"gpnft.catalogue"}),  # imports every built-in family
     ("sim", {"gpnft.sim"}),
     ("recording", {"gpnft.recording"}),
     ("studies", {"gpnft.studies"}),
     ("api and cli", {"gpnft.api", "gpnft.cli", "gpnft.__main__"}),
 ]
+
+
+PEERS = [{"plants", "gp"}]  # layers on one level
+
+
+def level_of(layer: int) -> int:
+    """The layer's level: its index, where a peer shares the level of the first layer of its group."""
+    name = LAYERS[layer][0]
+    group = next((g for g in PEERS if name in g), {name})
+    return min(i for i, (n, _) in enumerate(LAYERS) if n in group)
+
+
+def goes_up(module: str, target: str) -> bool:
+    """``module`` importing ``target`` leaves the layers: a higher level, or a peer layer on its own level."""
+    a, b = layer_of(module), layer_of(target)
+    return level_of(b) > level_of(a) or (level_of(b) == level_of(a) and a != b)
 
 
 def module_name(path: Path) -> str:
@@ -118,9 +136,16 @@ def test_imports_go_down_the_layers():
         f"{m} ({LAYERS[layer_of(m)][0]}) imports {t} ({LAYERS[layer_of(t)][0]})"
         for m, targets in graph().items()
         for t in sorted(targets)
-        if layer_of(t) > layer_of(m)
+        if goes_up(m, t)
     ]
     assert bad == []
+
+
+def test_plants_and_gp_are_peers():
+    """The checker itself: plants importing gp (or gp plants) is refused, as a higher layer would be."""
+    assert goes_up("gpnft.plants.scenario", "gpnft.gp.methods") and goes_up("gpnft.gp.compensator", "gpnft.plants.base")
+    assert not goes_up("gpnft.plants.scenario", "gpnft.controllers.registry") and not goes_up("gpnft.gp.exact", "gpnft.gp.io")
+    assert goes_up("gpnft.plants.kinds", "gpnft.sim.loop") and not goes_up("gpnft.catalogue", "gpnft.gp.methods")
 
 
 def loads_by_name(name: str, path: Path) -> set[str]:
@@ -165,7 +190,7 @@ def test_the_one_load_by_name_that_runs_up():
         for m, p in modules().items()
         if m != "gpnft"
         for t in loads_by_name(m, p)
-        if t in known and layer_of(t) > layer_of(m)
+        if t in known and goes_up(m, t)
     )
     assert up == ["gpnft.config.registries -> gpnft.catalogue"]
 

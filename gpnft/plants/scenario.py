@@ -1,6 +1,11 @@
 """Loading a scenario in full: the configuration layer's typed, model-free build, then the rules
 of its plant kind that need the model (joint names and count, ranges, torque limits), then the
-Monte Carlo draws against the finished scenario. This is ``gpnft.load_scenario``."""
+Monte Carlo draws against the finished scenario, then the checks families above this layer
+register (:data:`SCENARIO_CHECKS`: the GP method, ``gpnft/catalogue.py``). This is ``gpnft.load_scenario``.
+
+The plants layer does not import ``gp`` (the two are peers): the GP family's check of
+``gp.method`` reaches the loader through :data:`SCENARIO_CHECKS`, which loads the built-in
+catalogue when first read."""
 
 from __future__ import annotations
 
@@ -8,13 +13,23 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+from collections.abc import Callable
+
 from ..config import Scenario, parse_scenario, read_raw, scenarios, set_override
 from ..config.distributions import validate_draws
+from ..config.registries import Catalogue
 from ..controllers.registry import check_combinations
 from ..errors import GpnftError
 from ..files import atomic_path
-from ..gp.methods import check_method
 from .kinds import PLANT_KINDS
+
+# name -> check(scenario): rules of the families above the plants layer, run last, in registration order
+SCENARIO_CHECKS: Catalogue = Catalogue("scenario checks")
+
+
+def register_check(name: str, check: Callable[[Scenario], None]) -> None:
+    """Run ``check(scenario)`` at the end of every scenario load (it raises a one-line error to refuse)."""
+    SCENARIO_CHECKS.register(name, check)
 
 
 def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
@@ -30,7 +45,8 @@ def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
         sc = kind.check(sc, info)
     validate_draws(sc, source)
     check_combinations(sc)
-    check_method(sc)
+    for check in SCENARIO_CHECKS.values():
+        check(sc)
     return sc
 
 
