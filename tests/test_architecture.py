@@ -186,11 +186,7 @@ def test_the_one_load_by_name_that_runs_up():
     (gpnft/config/registries.py): an arrow no import statement shows. It is the only one running up."""
     known = set(modules())
     up = sorted(
-        f"{m} -> {t}"
-        for m, p in modules().items()
-        if m != "gpnft"
-        for t in loads_by_name(m, p)
-        if t in known and goes_up(m, t)
+        f"{m} -> {t}" for m, p in modules().items() if m != "gpnft" for t in loads_by_name(m, p) if t in known and goes_up(m, t)
     )
     assert up == ["gpnft.config.registries -> gpnft.catalogue"]
 

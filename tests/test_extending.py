@@ -7,22 +7,30 @@ Real registrations and real runs (short horizons), no mocks; each test removes w
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import json
 import subprocess
 import sys
+from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
+import yaml
+from rerun.chunk import RrdReader
 
 import gpnft
-from gpnft.config import read_raw
+from gpnft.config import PLANT_SECTIONS, read_raw
 from gpnft.config.scenarios import resolve
 from gpnft.config.schema import scenario_schema
 from gpnft.controllers import CONTROLLER_NAMES, registry
 from gpnft.controllers.estimators import NoEstimate
 from gpnft.controllers.registry import ALL_ESTIMATORS, ControllerSpec, EstimatorKind, register, register_estimator, unregister
 from gpnft.errors import ConfigError, GpnftError
+from gpnft.plants import kinds
+from gpnft.plants.base import Plant
 from gpnft.plants.scenario import load_scenario
+from gpnft.sim.loop import simulate
 from tests.conftest import ROOT
 
 SHORT = "simulation.duration=0.2"
@@ -304,3 +312,189 @@ def test_a_controller_with_its_own_section_runs_through_compare_and_meets_its_cl
 
 def half_step(sc):
     return dataclasses.replace(sc.simulation, dt=sc.simulation.dt / 2)
+
+# ----------------------------------------------------------------------------- a plant kind with its own hooks
+
+PUSHED_SLIDER = '''
+"""A mass on a frictionless rail, pushed along it by a constant force (test only): the whole kind is
+this module (sections, builder, external force, recording entities, camera) plus one register call."""
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+import rerun as rr
+
+from gpnft.config.checks import check, within
+from gpnft.plants import kinds
+from gpnft.plants.scene import KindScene
+
+XML = """<mujoco><option gravity="0 0 0"/><worldbody><body name="slider"><joint name="x" type="slide" axis="1 0 0"/>
+  <geom type="box" size="0.1 0.1 0.1" mass="1"/></body></worldbody><actuator><motor name="f" joint="x"/></actuator></mujoco>"""
+ARROW_SCALE = 0.1  # m of arrow per N
+CAMERA = {"position": [0.0, -3.0, 0.5], "look_target": [0.0, 0.0, 0.0], "eye_up": [0.0, 0.0, 1.0]}
+
+
+@dataclass(frozen=True)
+class SliderParams:
+    """The slider's mass (kg) and the push on it (N, along the rail; the truth's only matters)."""
+
+    mass: float = field(default=1.0, metadata=check(within(0.01, 100.0)))
+    push: float = field(default=0.0, metadata=check(within(-100.0, 100.0)))
+
+
+def build(sc, with_payload):
+    specs = []
+    for p in sc.param_objects():
+        spec = mujoco.MjSpec.from_string(XML)
+        spec.geoms[0].mass = p.mass
+        specs.append(spec)
+    return kinds.PlantSpecs(*specs, kind_data=sc.param_objects()[0].push)
+
+
+def push_forces(plant, t, source):
+    """forces(k): the push as xfrc_applied on the slider (N), the same every step."""
+    push = plant.kind_data
+    if push == 0.0:
+        return None
+    xfrc = plant.data.xfrc_applied[mujoco.mj_name2id(plant.model, mujoco.mjtObj.mjOBJ_BODY, "slider")]
+
+    def forces(k):
+        xfrc[0] = push
+
+    return forces
+
+
+class RailScene(KindScene):
+    """The rail (static) and the push as an arrow at the slider (per run); no reference ghost."""
+
+    ghost_reference = False
+
+    def begin(self, out):
+        out.static("/world/rail", rr.LineStrips3D([[[-2.0, 0.0, 0.0], [2.0, 0.0, 0.0]]], colors=[(120, 120, 120)]))
+
+    def chunk(self, out, root, ro, idx):
+        push = ro.scenario.param_objects()[0].push
+        origins = np.zeros((len(idx), 3))
+        origins[:, 0] = ro.q[idx, 0]
+        vectors = np.zeros((len(idx), 3))
+        vectors[:, 0] = ARROW_SCALE * push
+        out.columns(f"{root}/push", ro.scene_t, rr.Arrows3D.columns(origins=origins, vectors=vectors))
+
+
+KIND = kinds.register(
+    kinds.PlantKind(
+        "pushed_slider",
+        "a mass on a frictionless rail pushed by a constant force (test only)",
+        build,
+        SliderParams,
+        SliderParams,
+        external_forces=push_forces,
+        camera=CAMERA,
+        scene=RailScene(),
+    )
+)
+'''
+
+
+class Idle(gpnft.Controller):
+    """u = 0: the slider moves under the push alone."""
+
+    name = "idle"
+    has_surface = False
+
+    def compute(self, x, u):
+        u[:] = 0.0
+
+
+def _slider_yaml(tmp_path, mass: float, push: float) -> Path:
+    nfttsm = {"alpha": 3.0, "beta": 3.0, "p": 0.7, "e": 1.1111111111111112, "r": 1.2, "rho1": 0.3333333333333333,
+              "rho2": 1.2, "rho3": 0.75, "rho4": 2.0, "rho5": 2.0, "rho6": 2.0, "eps": 0.01, "K_c": 5.0}  # fmt: skip
+    data = {
+        "name": "slider",
+        "description": "a pushed slider (test only)",
+        "axes": ["x"],
+        "plant": {"kind": "pushed_slider", "model": "-", "truth": {"mass": mass, "push": push}, "nominal": {"mass": mass}},
+        "simulation": {"dt": 0.001, "duration": 0.5, "q0": 0.0, "qd0": 0.0},
+        "disturbance": "0",
+        "reference": "0",
+        "controllers": {"nfttsm": nfttsm, "pid": {"kp": 20.0, "ki": 2.0, "kd": 1.0}},
+        "metrics": {"position_threshold": 1e-3, "velocity_threshold": 1e-2},
+    }
+    path = tmp_path / "slider.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
+    return path
+
+
+@pytest.fixture
+def pushed_slider(tmp_path):
+    """The kind as a user's module: written to a file, imported (its register call runs), taken back after."""
+    source = tmp_path / "pushed_slider.py"
+    source.write_text(PUSHED_SLIDER, encoding="utf-8")
+    spec = importlib.util.spec_from_file_location("pushed_slider", source)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    yield module
+    kinds.unregister("pushed_slider")
+    assert "pushed_slider" not in kinds.PLANT_KINDS and "pushed_slider" not in PLANT_SECTIONS
+
+
+def test_a_kind_with_an_external_force_moves_as_the_closed_form_says(pushed_slider, tmp_path):
+    """x(t) = F t²/2m: within MuJoCo's semi-implicit Euler step (x_k = (F/m) dt² k(k+1)/2 exactly), and
+    with the same force applied by hand through xfrc_applied, bit for bit."""
+    mass, push = 2.0, 3.0
+    sc = load_scenario(_slider_yaml(tmp_path, mass, push))
+    assert sc.plant.kind == "pushed_slider" and sc.param_objects()[0].push == push
+    plant = Plant(sc)
+    ro = simulate(sc, Idle(), plant=plant)
+    assert ro.ok and np.all(ro.u == 0.0)
+    k, dt, a = np.arange(ro.steps), sc.simulation.dt, push / mass
+    np.testing.assert_allclose(ro.q[:, 0], a * dt**2 * k * (k + 1) / 2, rtol=1e-12, atol=1e-15)  # q[k]: before step k
+    np.testing.assert_allclose(ro.qd[:, 0], a * dt * k, rtol=1e-12, atol=1e-15)
+    t = ro.t
+    assert np.all(np.abs(ro.q[:, 0] - push * t**2 / (2 * mass)) <= a * t * dt / 2 + 1e-15)  # the continuous closed form
+    by_hand = mujoco.MjData(plant.model)  # MuJoCo alone, the same force written by hand
+    body = mujoco.mj_name2id(plant.model, mujoco.mjtObj.mjOBJ_BODY, "slider")
+    q = []
+    for _ in range(ro.steps):
+        q.append(by_hand.qpos[0])
+        by_hand.xfrc_applied[body, 0] = push
+        mujoco.mj_step(plant.model, by_hand)
+    assert np.array_equal(ro.q[:, 0], q)
+    # without the push the slider stays put: the force is the kind's, nothing else moves it
+    still = simulate(load_scenario(_slider_yaml(tmp_path, mass, 0.0)), Idle())
+    assert np.all(still.q == 0.0)
+
+
+def test_a_kind_with_its_own_recording_entities_and_camera(pushed_slider, tmp_path):
+    from gpnft.recording import scene_eye
+    from tests.test_recording import read
+
+    sc = load_scenario(_slider_yaml(tmp_path, 2.0, 3.0))
+    plant = Plant(sc)
+    ro = simulate(sc, Idle(), plant=plant)
+    path = gpnft.write_recording(tmp_path / "slider.rrd", [ro], plant.model)
+    rows, static, batches, views, _ = read(path)
+    assert "/world/rail" in static  # the kind's static entity
+    assert rows["/world/idle/push"] == len(ro.scene_t) > 0  # its per-run entity, one row per scene row
+    assert not any(p.startswith("/world/reference") for p in rows)  # ghost_reference = False
+    assert any(p.startswith("/world/idle/bodies/") for p in rows)  # the bodies, as for every kind
+    assert scene_eye("pushed_slider", plant.model) == pushed_slider.CAMERA
+    reader = RrdReader(path)
+    vectors = [
+        v
+        for ch in reader.stream().collect().stream()
+        if ch.entity_path == "/world/idle/push"
+        for name in ch.to_record_batch().schema.names
+        if name.endswith("Arrows3D:vectors")
+        for v in ch.to_record_batch().column(name).to_pylist()
+    ]
+    assert len(vectors) == len(ro.scene_t) and all(np.allclose(v, [[0.3, 0.0, 0.0]]) for v in vectors)
+
+
+def test_a_kind_without_task_space_refuses_a_task_reference_naming_the_kinds_that_take_one(pushed_slider, tmp_path):
+    data = yaml.safe_load(_slider_yaml(tmp_path, 1.0, 1.0).read_text(encoding="utf-8"))
+    data["reference"] = {"frame": "slider", "position": ["0", "0", "0"]}
+    refused = r"field 'reference': a task-space reference \(frame, position\) needs plant.kind: mjcf$"
+    with pytest.raises(ConfigError, match=refused):
+        gpnft.scenario_from_dict(data, "slider")

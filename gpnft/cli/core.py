@@ -135,12 +135,11 @@ def _load(config: Path, overrides: list[str], duration: float | None = None, dt:
 
 
 def _announce(sc) -> None:
-    """Once at the start of a run: what was done to a published MJCF model (servos converted, joints held)."""
-    if sc.plant.kind == "mjcf":
-        from ..plants.mjcf import inspect_model, model_options
+    """Once at the start of a run: what the plant kind did to its model (e.g. servos converted, joints held)."""
+    from ..plants.kinds import preparation
 
-        for line in inspect_model(sc.plant.model, model_options(sc), sc.source).prep.lines():
-            typer.echo(line, err=True)
+    for line in preparation(sc):
+        typer.echo(line, err=True)
 
 
 class _Progress:

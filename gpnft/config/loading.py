@@ -17,6 +17,7 @@ from ..errors import ConfigError
 from . import scenarios
 from .convert import broadcast, build, show
 from .formula import Formula, FormulaError
+from .kind_fields import check_plant_fields
 from .rules import AXIS_NAME, check_controller_sections, check_horizon, check_sensors, check_task_reference
 from .sections import PLANT_SECTIONS, SCENARIO_SECTIONS, Scenario
 
@@ -48,16 +49,8 @@ def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
                 Formula(text, {"q0": 0.0, "i": 0.0})
             except FormulaError as exc:
                 raise ConfigError(source, f"{name}[{i}]", str(exc)) from None
-    if sc.plant.kind != "mjcf":
-        for name, unset in (("joints", None), ("hold", {}), ("servos", "torque"), ("base", "refuse")):
-            if getattr(sc.plant, name) != unset:
-                raise ConfigError(
-                    source, f"plant.{name}", "applies to plant.kind: mjcf only (an MJCF model's joints and actuators)"
-                )
+    check_plant_fields(sc.plant, source)  # the fields only some kinds take, as each kind declares them
     if sc.plant.payload_mass is not None:
-        if sc.plant.kind != "two_link_arm":
-            also = " (an mjcf plant takes plant.truth.payload: {body, mass})" if sc.plant.kind == "mjcf" else ""
-            raise ConfigError(source, "plant.payload_mass", f"only the two_link_arm carries a payload_mass{also}")
         try:
             Formula(sc.plant.payload_mass)
         except FormulaError as exc:

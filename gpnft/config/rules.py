@@ -12,6 +12,7 @@ import numpy as np
 from ..errors import ConfigError
 from .checks import MASS_RANGE, MAX_ABS_NUMBER, MAX_STEPS, format_number
 from .formula import Formula, FormulaError
+from .kind_fields import task_space_kinds
 from .sections import Scenario, SensorsConfig, TaskReference
 
 
@@ -107,9 +108,10 @@ def _task_formulas(task: TaskReference) -> list[tuple[str, int, str]]:
 
 
 def check_task_reference(task: TaskReference, kind: str, source: str) -> None:
-    """A task-space reference: an mjcf plant, 3 position formulas, hold/free or 4 quaternion formulas."""
-    if kind != "mjcf":
-        raise ConfigError(source, "reference", "a task-space reference (frame, position) needs plant.kind: mjcf")
+    """A task-space reference: a plant kind that takes one, 3 position formulas, hold/free or 4 quaternion formulas."""
+    kinds = task_space_kinds()
+    if kind not in kinds:
+        raise ConfigError(source, "reference", f"a task-space reference (frame, position) needs plant.kind: {', '.join(kinds)}")
     if len(task.position) != 3:
         raise ConfigError(source, "reference.position", f"expected 3 formulas of t (x, y, z in m), got {len(task.position)}")
     if isinstance(task.orientation, str) and task.orientation not in ("hold", "free"):

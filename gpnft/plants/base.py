@@ -3,8 +3,9 @@
 Both models are compiled from the same MJCF in ``models/`` through :class:`mujoco.MjSpec`,
 with the scenario's true and nominal parameters written into the same bodies, so the nominal
 model can never drift from the truth's structure. The nominal H0(q) and C0 q' + g0 come from
-MuJoCo on the nominal model; the Clohessy-Wiltshire terms of the chaser are added analytically
-(true ones as ``xfrc_applied`` on the plant, nominal ones into the nominal bias).
+MuJoCo on the nominal model; generalised forces a kind's MJCF does not model (the chaser's
+Clohessy-Wiltshire terms, ``PlantSpecs.extra_bias``) are added analytically: the true ones by the
+kind's ``external_forces`` hook, the nominal ones into the nominal bias.
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ class NominalModel:
     def __init__(
         self,
         model: mujoco.MjModel,
-        cw: CWTerms | None,
+        extra_bias: CWTerms | None,
         damping: np.ndarray | None = None,
         frictionloss: np.ndarray | None = None,
         friction_velocity: float = 0.01,
@@ -67,7 +68,7 @@ class NominalModel:
         self._inv_fv = 1.0 / friction_velocity
         self.data = mujoco.MjData(model)
         self.n = model.nv
-        self.cw = cw
+        self.extra_bias = extra_bias  # bias += Cm q' + Gm q (analytic terms the MJCF does not model)
         self._qpos = self.data.qpos
         self._qvel = self.data.qvel
         self._tmp = np.zeros(self.n)
@@ -97,10 +98,10 @@ class NominalModel:
             self._fill_mass(H_out)
         mujoco.mj_comVel(m, d)
         mujoco.mj_rne(m, d, 0, bias_out)
-        if self.cw is not None:
-            np.dot(self.cw.Cm, qd, out=self._tmp)
+        if self.extra_bias is not None:
+            np.dot(self.extra_bias.Cm, qd, out=self._tmp)
             bias_out += self._tmp
-            np.dot(self.cw.Gm, q, out=self._tmp)
+            np.dot(self.extra_bias.Gm, q, out=self._tmp)
             bias_out += self._tmp
         if self.damping is not None:
             np.multiply(self.damping, qd, out=self._tmp)
@@ -130,7 +131,8 @@ class Plant:
         self.payload_formula = payload = built.payload_formula
         self.payload_unit_inertia = built.payload_unit_inertia  # kg m^2 per kg of payload
         self.preparation: list[str] = built.preparation  # mjcf: servo conversions and held joints, one line each
-        self.cw, self.cw_nominal = built.cw, built.cw_nominal
+        self.kind_data = built.kind_data  # the kind's own, for its hooks (PlantSpecs.kind_data)
+        self.extra_bias = built.extra_bias  # the truth's Cm q' + Gm q beyond MuJoCo (the kind's hook applies it)
         nominal_passive = built.nominal_passive
         for s in (spec, nom_spec):
             s.option.timestep = scenario.simulation.dt
@@ -139,12 +141,13 @@ class Plant:
         self.spec = spec
         self.model = _compile(spec, scenario.source, "plant.truth")
         self.data = mujoco.MjData(self.model)
-        self.nominal = NominalModel(_compile(nom_spec, scenario.source, "plant.nominal"), self.cw_nominal, **nominal_passive)
+        self.nominal = NominalModel(
+            _compile(nom_spec, scenario.source, "plant.nominal"), built.nominal_extra_bias, **nominal_passive
+        )
         self.n = self.model.nv
         if self.n != scenario.n:
             raise ConfigError(scenario.source, "axes", f"the model has {self.n} DoF, got {scenario.n} axis names")
         self.kind = kind
-        self.chaser_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, built.cw_body) if self.cw is not None else -1
         self.payload_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "payload") if payload is not None else -1
         lo = self.model.actuator_ctrlrange[:, 0].copy()
         hi = self.model.actuator_ctrlrange[:, 1].copy()
@@ -159,7 +162,7 @@ class Plant:
         mujoco.mj_forward(self.model, self.data)
 
     def true_mass_and_bias(self, q: np.ndarray, qd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """H(q) and C q' + g of the true plant (including CW terms), for tests and analysis."""
+        """H(q) and C q' + g of the true plant (including the kind's analytic terms), for tests and analysis."""
         d = mujoco.MjData(self.model)
         d.qpos[:] = q
         d.qvel[:] = qd
@@ -167,6 +170,6 @@ class Plant:
         H = np.zeros((self.n, self.n))
         mujoco.mj_fullM(self.model, d, H)
         bias = d.qfrc_bias.copy()
-        if self.cw is not None:
-            bias += self.cw.Cm @ qd + self.cw.Gm @ q
+        if self.extra_bias is not None:
+            bias += self.extra_bias.Cm @ qd + self.extra_bias.Gm @ q
         return H, bias

@@ -10,10 +10,9 @@ catalogue when first read."""
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
-
-from collections.abc import Callable
 
 from ..config import Scenario, parse_scenario, read_raw, scenarios, set_override
 from ..config.distributions import validate_draws

@@ -20,8 +20,10 @@ joint or axis name, e.g. ``j1`` or ``x``)::
     /<entity>/<label>/<c>          extra series of a run: ``Rollout.extras["series"]``, a dict
                                    {entity: (labels, values (steps, len(labels)))}
     /world/<c>/bodies/<body>/<geom>   MuJoCo geoms (primitives and meshes), animated by the body poses
-    /world/reference/bodies/...    the desired configuration as a translucent ghost (arms)
-    /world/<c>/path, /world/<c>/thrust, /world/target   (rendezvous)
+    /world/reference/bodies/...    the desired configuration as a translucent ghost (unless the plant kind's
+                                   scene draws none)
+    /world/...                     a plant kind's own entities (``PlantKind.scene``; the rendezvous':
+                                   /world/<c>/path, /world/<c>/thrust, /world/target)
     /docs/scenario, /docs/controllers/<c>, /docs/gp, /docs/metrics   static text
 
 Geoms of MuJoCo's visible groups 0-2 are drawn (3 and above hold collision and helper geoms,

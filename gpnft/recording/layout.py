@@ -6,7 +6,7 @@ import math
 
 import rerun.blueprint as rrb
 
-from .scene import _EYES
+from .scene import kind_camera
 from .style import _GP_ROOTS
 
 
@@ -58,7 +58,7 @@ def blueprint(
                 name="Extra series",
             )
         )
-    eye = eye or _EYES.get(kind)
+    eye = eye or kind_camera(kind)
     tabs.append(rrb.Spatial3DView(name="3D scene", origin="/world", eye_controls=rrb.EyeControls3D(**eye) if eye else None))
     docs = [
         rrb.TextDocumentView(name="Metrics", origin="/docs/metrics"),

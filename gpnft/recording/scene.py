@@ -1,4 +1,5 @@
-"""The 3D scene: MuJoCo geoms (primitives and meshes) as Rerun archetypes, and where the camera looks."""
+"""The 3D scene: MuJoCo geoms (primitives and meshes) as Rerun archetypes, where the camera looks and
+what the plant kind adds (its ``camera`` and ``scene``, gpnft/plants/kinds.py)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import mujoco
 import numpy as np
 import rerun as rr
 
+from ..plants.kinds import PLANT_KINDS
+from ..plants.scene import DEFAULT_SCENE, KindScene
 from .style import _MJ_DEFAULT_RGBA
 
 
@@ -71,17 +74,23 @@ class _Shapes:
         return None  # height fields, SDFs, plane of infinite size
 
 
-# default cameras: the arm's x-z plane seen from -y; the chaser's approach seen from above the track
-_EYES = {
-    "two_link_arm": {"position": [0.25, -1.0, 0.35], "look_target": [0.25, 0.0, 0.25], "eye_up": [0.0, 0.0, 1.0]},
-    "cw_chaser": {"position": [150.0, -110.0, 110.0], "look_target": [40.0, 30.0, 25.0], "eye_up": [0.0, 0.0, 1.0]},
-}
+def kind_camera(kind: str) -> dict | None:
+    """The camera a plant kind declares (``PlantKind.camera``), or None (an unknown kind, too)."""
+    declared = PLANT_KINDS.get(kind)
+    return None if declared is None else declared.camera
+
+
+def kind_scene(kind: str) -> KindScene:
+    """What a plant kind adds to the 3D scene (``PlantKind.scene``; the default: the reference ghost)."""
+    declared = PLANT_KINDS.get(kind)
+    return DEFAULT_SCENE if declared is None else declared.scene
 
 
 def scene_eye(kind: str, model: mujoco.MjModel | None) -> dict | None:
-    """The 3D view's camera: tuned for the two benchmarks, else from MuJoCo's model extent."""
-    if kind in _EYES:
-        return _EYES[kind]
+    """The 3D view's camera: the plant kind's own, else from MuJoCo's model extent."""
+    eye = kind_camera(kind)
+    if eye is not None:
+        return eye
     if model is None:
         return None
     c = np.asarray(model.stat.center, dtype=float)

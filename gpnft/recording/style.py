@@ -21,9 +21,6 @@ PALETTE = [
 ]
 
 
-THRUST_SCALE = 0.5  # m of arrow per N of thrust in the 3D view
-
-
 VISIBLE_GROUPS = 3  # geom groups 0..2 are drawn, as in MuJoCo's viewer
 
 

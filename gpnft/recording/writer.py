@@ -16,8 +16,8 @@ from ..files import atomic_path
 from ..sim.loop import Rollout
 from ..versions import versions
 from .layout import blueprint
-from .scene import _Shapes, geom_rgba, scene_eye
-from .style import DECIDE_S, THRUST_SCALE, TIMELINE, VISIBLE_GROUPS, _name, _quat_xyzw, controller_colour
+from .scene import _Shapes, geom_rgba, kind_scene, scene_eye
+from .style import DECIDE_S, TIMELINE, VISIBLE_GROUPS, _name, _quat_xyzw, controller_colour
 
 # ----------------------------------------------------------------------------- geometry
 
@@ -79,10 +79,21 @@ class _Writer:
         self.stride = max(1, int(round(1.0 / (sim.record_hz * sim.dt)))) if sim.record_hz else 1
         self.decide_rows = max(1, int(round(DECIDE_S / sim.dt)))
         self.shapes = _Shapes(model)
+        self.scene = kind_scene(scenario.plant.kind)  # what the plant kind adds to the 3D view
         self.bodies: dict[str, list[int]] = {}
         self.kinds: dict[str, list[tuple[bool, str | None]]] = {}
 
-    # -- helpers
+    # -- helpers (``static`` and ``columns`` are the stream a kind's scene hooks log through)
+    def static(self, path: str, archetype) -> None:
+        """A static entity."""
+        rr.log(path, archetype, static=True, recording=self.rec)
+
+    def columns(self, path: str, times: np.ndarray, columns) -> None:
+        """Columns of an archetype at ``times`` (s) on the recording's timeline."""
+        rr.send_columns(
+            path, indexes=[rr.TimeColumn(TIMELINE, duration=np.ascontiguousarray(times))], columns=columns, recording=self.rec
+        )
+
     def _style(self, path: str, name: str, colour, width: float = 1.5) -> None:
         rr.log(path, rr.SeriesLines(colors=[colour], names=[name], widths=[width]), static=True, recording=self.rec)
 
@@ -163,14 +174,8 @@ class _Writer:
             f"Versions: {', '.join(f'{k} {v}' for k, v in versions().items())}\n\n"
             f"```yaml\n{yaml.safe_dump(sc.raw, sort_keys=False)}```\n",
         )
-        if sc.plant.kind == "cw_chaser":
-            rr.log(
-                "/world/target",
-                rr.Points3D([[0, 0, 0]], radii=[1.0], colors=[(255, 60, 60)], labels=["target"]),
-                static=True,
-                recording=self.rec,
-            )
-        else:
+        self.scene.begin(self)
+        if self.scene.ghost_reference:
             self.bodies["/world/reference"] = self._log_geoms("/world/reference", alpha=0.25)
         for c in self.controllers:
             self.bodies[f"/world/{c}"] = self._log_geoms(f"/world/{c}")
@@ -251,16 +256,8 @@ class _Writer:
             return
         # scene rows are control steps: their index among the chunk's rows
         idx = np.minimum(np.rint(ro.scene_t / ro.dt).astype(np.int64) - k0, len(ro.t) - 1)
-        if self.sc.plant.kind == "cw_chaser":
-            rr.send_columns(
-                f"{root}/thrust",
-                indexes=[rr.TimeColumn(TIMELINE, duration=np.ascontiguousarray(ro.scene_t))],
-                columns=rr.Arrows3D.columns(
-                    origins=np.ascontiguousarray(ro.q[idx]), vectors=np.ascontiguousarray(THRUST_SCALE * ro.u[idx])
-                ),
-                recording=self.rec,
-            )
-        elif i == 0:
+        self.scene.chunk(self, root, ro, idx)
+        if self.scene.ghost_reference and i == 0:
             xpos, xquat = self._ghost_poses(ro.qr[idx])
             self._animate("/world/reference", ro.scene_t, xpos, xquat)
 
@@ -272,14 +269,7 @@ class _Writer:
                 f"# {c}\n\nstatus: {ro.status}\n\n```json\n{json.dumps(ro.controller_params, indent=2, default=str)}\n```\n",
             )
             colour = controller_colour(i)
-            if self.sc.plant.kind == "cw_chaser" and len(ro.q):
-                stride = max(1, len(ro.q) // 2000)
-                rr.log(
-                    f"/world/{c}/path",
-                    rr.LineStrips3D([np.ascontiguousarray(ro.q[::stride])], colors=[colour], radii=[0.15]),
-                    static=True,
-                    recording=self.rec,
-                )
+            self.scene.finish(self, f"/world/{c}", ro, colour)
             task = ro.extras.get("task")
             if task is not None and len(task["actual"]):  # the frame's target path and its actual path
                 stride = max(1, len(task["actual"]) // 2000)

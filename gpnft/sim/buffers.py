@@ -14,13 +14,13 @@ import numpy as np
 from ..config import Scenario
 from ..controllers.base import Controller
 from ..plants.base import Plant
-from ..plants.mjcf import scenario_task
+from ..plants.kinds import task_solution
 
 
 def reference_arrays(scenario: Scenario, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """q_d, q_d', q_d'' on the time grid t, each (len(t), n)."""
     if scenario.task_reference is not None:  # q_d from IK on the true kinematics (cached per grid)
-        jp = scenario_task(scenario, t).joints
+        jp = task_solution(scenario, t).joints
         return jp.q, jp.qd, jp.qdd
     fs = scenario.reference_formulas()
     return tuple(np.stack([f.derivative(t, o) for f in fs], axis=1) for o in range(3))

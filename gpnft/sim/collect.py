@@ -23,6 +23,7 @@ from ..gp.dataset import Dataset
 from ..gp.features import build_features, feature_names
 from ..plants.base import Plant
 from ..versions import versions
+from .hooks import external_forces
 from .loop import disturbance_array
 from .smoothing import smoothed_labels
 
@@ -121,12 +122,13 @@ def collect_uniform(sc: Scenario, samples: int, seed: int, progress: Callable[[i
     D = np.zeros((samples, n))
     H0, b0 = np.zeros((n, n)), np.zeros(n)
     m, d = plant.model, plant.data
+    forces = external_forces(plant, T, sc.source)
     for i in range(samples):
         plant.reset(Q[i], QD[i])
         d.ctrl[:] = U[i]
         d.qfrc_applied[:] = UD[i]
-        if plant.cw is not None:
-            d.xfrc_applied[plant.chaser_body, :3] = -(plant.cw.Cm @ QD[i] + plant.cw.Gm @ Q[i])
+        if forces is not None:  # the kind's state-dependent forces at the sample's state (no payload here)
+            forces(i)
         mujoco.mj_forward(m, d)
         if any(d.warning[w].number for w in _UNSTABLE):
             raise DataError(

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..plants.mjcf import scenario_task
+from ..plants.kinds import task_solution
 from .loop import Rollout
 
 
@@ -16,7 +16,7 @@ def task_tracking(ro: Rollout) -> dict | None:
         return None
     if "task" in ro.extras:
         return ro.extras["task"]
-    sol = scenario_task(ro.scenario, np.arange(ro.steps) * ro.dt) if ro.steps else None
+    sol = task_solution(ro.scenario, np.arange(ro.steps) * ro.dt) if ro.steps else None
     if sol is None:
         return None
     e_p, e_o, actual = sol.actual(ro.q)
