@@ -84,10 +84,10 @@ class PlantKind:
     check: Callable[[Scenario, Any], Scenario] | None = None
     external_forces: Callable[[Any, np.ndarray, str], Callable[[int], None] | None] | None = None
     task_reference: Callable[[Scenario, np.ndarray | None], Any] | None = None
-    camera: dict | None = None
+    camera: dict | None = field(default=None, hash=False)
     scene: KindScene = DEFAULT_SCENE
-    plant_fields: Mapping[str, str] = field(default_factory=dict)
-    field_hints: Mapping[str, str] = field(default_factory=dict)
+    plant_fields: Mapping[str, str] = field(default_factory=dict, hash=False)
+    field_hints: Mapping[str, str] = field(default_factory=dict, hash=False)
     preparation: Callable[[Scenario], list[str]] | None = None
 
 
