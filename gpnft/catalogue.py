@@ -4,7 +4,7 @@
   anftsm.py, pid.py), the estimators of d (estimators.py, oracle.py), the named controllers
   (presets.py);
 - ``gpnft.gp.config``: the scenario's ``gp`` section; ``gpnft.gp.methods``: the GP methods (``gp.method``), whose check of
-  ``gp.method`` joins the scenario loader's checks here (``plants.scenario.SCENARIO_CHECKS``: plants and gp
+  ``gp.method`` joins the scenario loader's checks here (``config.load_checks.SCENARIO_CHECKS``: plants and gp
   are peers, neither imports the other);
 - ``gpnft.plants.kinds``: the plant kinds (``plant.kind``) and their config sections.
 
@@ -18,12 +18,12 @@ A family shipped later is one more line here.
 from __future__ import annotations
 
 from . import controllers  # its __init__ imports the laws, estimators and named pairs in the catalogue's order
+from .config.load_checks import register_scenario_check
 from .gp import config as gp_config
 from .gp import methods as gp_methods
 from .plants import kinds as plant_kinds
-from .plants.scenario import register_check
 
-register_check("gp.method", gp_methods.check_method)
+register_scenario_check("gp.method", gp_methods.check_method)  # gp.method's rule, run by the full load
 
 FAMILIES = {
     "controllers": (controllers,),

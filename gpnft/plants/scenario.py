@@ -1,34 +1,26 @@
 """Loading a scenario in full: the configuration layer's typed, model-free build, then the rules
 of its plant kind that need the model (joint names and count, ranges, torque limits), then the
 Monte Carlo draws against the finished scenario, then the checks families above this layer
-register (:data:`SCENARIO_CHECKS`: the GP method, ``gpnft/catalogue.py``). This is ``gpnft.load_scenario``.
+register (``config.load_checks.SCENARIO_CHECKS``: the GP method, wired in ``gpnft/catalogue.py``).
+This is ``gpnft.load_scenario``.
 
 The plants layer does not import ``gp`` (the two are peers): the GP family's check of
-``gp.method`` reaches the loader through :data:`SCENARIO_CHECKS`, which loads the built-in
-catalogue when first read."""
+``gp.method`` reaches the loader through that registry, which loads the built-in catalogue when
+first read."""
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from ..config import Scenario, parse_scenario, read_raw, scenarios, set_override
 from ..config.distributions import validate_draws
-from ..config.registries import Catalogue
+from ..config.load_checks import SCENARIO_CHECKS
 from ..controllers.registry import check_combinations
 from ..errors import GpnftError
 from ..files import atomic_path
 from .kinds import PLANT_KINDS
-
-# name -> check(scenario): rules of the families above the plants layer, run last, in registration order
-SCENARIO_CHECKS: Catalogue = Catalogue("scenario checks")
-
-
-def register_check(name: str, check: Callable[[Scenario], None]) -> None:
-    """Run ``check(scenario)`` at the end of every scenario load (it raises a one-line error to refuse)."""
-    SCENARIO_CHECKS.register(name, check)
 
 
 def scenario_from_dict(data: Any, source: str = "<memory>") -> Scenario:
