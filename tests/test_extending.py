@@ -313,6 +313,7 @@ def test_a_controller_with_its_own_section_runs_through_compare_and_meets_its_cl
 def half_step(sc):
     return dataclasses.replace(sc.simulation, dt=sc.simulation.dt / 2)
 
+
 # ----------------------------------------------------------------------------- a plant kind with its own hooks
 
 PUSHED_SLIDER = '''
