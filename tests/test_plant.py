@@ -4,8 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from gpnft.config import ArmParams, models_dir
+from gpnft.config import models_dir
 from gpnft.plants.base import Plant
+from gpnft.plants.benchmarks import ArmParams
 
 
 def lagrangian_arm(p: ArmParams, q, qd):

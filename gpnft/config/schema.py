@@ -87,8 +87,8 @@ class _ScenarioSchema(GenerateJsonSchema):
 
 
 PARTIAL = "{}.partial"
-# fields an mjcf plant's loader fills from the model when absent (axes: joint names; q0: keyframe
-# 'home' or qpos0; qd0: zeros) — the loader rejects their absence for the other plant kinds
+# fields a model-file plant kind's loader fills from the model when absent (its prepare_raw: axes from
+# the joint names, q0 from a keyframe or qpos0, qd0 zeros) — the other kinds reject their absence
 LOADER_FILLED = {"Scenario": ("axes",), "SimulationConfig": ("q0", "qd0")}
 
 

@@ -13,15 +13,11 @@ from typing import Any, Literal
 
 from .checks import (
     DT_RANGE,
-    LENGTH_RANGE,
-    MASS_RANGE,
     MAX_ACTUATOR_LIMIT,
     MAX_DURATION,
-    MAX_PASSIVE,
     MAX_SAMPLES,
     MAX_SEED,
     MAX_STATE,
-    SCALE_RANGE,
     magnitude,
     nonneg,
     positive,
@@ -33,88 +29,6 @@ from .formula import Formula
 from .registries import Catalogue
 
 Vec = list[float]
-
-
-@dataclass(frozen=True)
-class ArmParams:
-    """Two-link arm: masses (kg) and lengths (m); COM at l/2, I = m l^2 / 4."""
-
-    m1: float = field(metadata=_check(within(*MASS_RANGE, lo_open=False)))
-    l1: float = field(metadata=_check(within(*LENGTH_RANGE, lo_open=False)))
-    m2: float = field(metadata=_check(within(*MASS_RANGE, lo_open=False)))
-    l2: float = field(metadata=_check(within(*LENGTH_RANGE, lo_open=False)))
-    gravity: float = field(default=9.81, metadata=_check(within(0.0, 1000.0, lo_open=False)))
-
-
-@dataclass(frozen=True)
-class ChaserParams:
-    """Chaser: mass (kg) and the target's mean orbital rate n0 (rad/s)."""
-
-    mass: float = field(metadata=_check(within(*MASS_RANGE, lo_open=False)))
-    n0: float = field(metadata=_check(within(0.0, 1.0, lo_open=False)))  # rad/s
-
-
-@dataclass(frozen=True)
-class MjcfJointExtra:
-    """Passive effects added to one joint of the truth (N m s/rad or N s/m; N m or N)."""
-
-    damping: float = field(default=0.0, metadata=_check(within(0.0, MAX_PASSIVE, lo_open=False)))
-    frictionloss: float = field(default=0.0, metadata=_check(within(0.0, MAX_PASSIVE, lo_open=False)))
-
-
-@dataclass(frozen=True)
-class MjcfPayload:
-    """A sphere carried by a named body of the truth; mass (kg) is a formula of t."""
-
-    body: str
-    mass: str
-    pos: Vec = field(default_factory=lambda: [0.0, 0.0, 0.0], metadata={"per_axis": False, "check": magnitude(LENGTH_RANGE[1])})
-    radius: float = field(default=0.03, metadata=_check(within(*LENGTH_RANGE, lo_open=False)))
-
-
-@dataclass(frozen=True)
-class MjcfTruth:
-    """``plant.truth`` of ``kind: mjcf``: the MJCF as written plus these additions.
-
-    ``damping``/``frictionloss`` are added to every controlled joint, ``joints: {name: {damping,
-    frictionloss}}`` to single ones; ``contacts: false`` (default) disables all contacts.
-    """
-
-    damping: float = field(default=0.0, metadata=_check(within(0.0, MAX_PASSIVE, lo_open=False)))
-    frictionloss: float = field(default=0.0, metadata=_check(within(0.0, MAX_PASSIVE, lo_open=False)))
-    joints: dict = field(default_factory=dict)
-    payload: MjcfPayload | None = None
-    contacts: bool = False
-
-
-@dataclass(frozen=True)
-class MjcfBodyNominal:
-    """Mis-parameterisation of one body in the nominal model (multiplies the global scales)."""
-
-    mass_scale: float = field(default=1.0, metadata=_check(within(*SCALE_RANGE, lo_open=False)))
-    inertia_scale: float | None = field(default=None, metadata=_check(within(*SCALE_RANGE, lo_open=False)))
-    com_shift: Vec = field(
-        default_factory=lambda: [0.0, 0.0, 0.0], metadata={"per_axis": False, "check": magnitude(LENGTH_RANGE[1])}
-    )
-
-
-@dataclass(frozen=True)
-class MjcfNominal:
-    """``plant.nominal`` of ``kind: mjcf``: the same MJCF with a declared mis-parameterisation.
-
-    Masses scale by ``mass_scale``, inertias about the COM by ``inertia_scale`` (default: the
-    mass scale), per body times ``bodies: {name: {mass_scale, inertia_scale, com_shift [m, body
-    frame]}}``. Damping and friction loss are dropped unless ``keep_*`` is true; armature (the
-    drive's reflected rotor inertia, a datasheet value that no payload or tooling changes) is kept
-    as written unless ``keep_armature: false`` (docs/your-own-robot.md, "Armature").
-    """
-
-    mass_scale: float = field(default=1.0, metadata=_check(within(*SCALE_RANGE, lo_open=False)))
-    inertia_scale: float | None = field(default=None, metadata=_check(within(*SCALE_RANGE, lo_open=False)))
-    bodies: dict = field(default_factory=dict)
-    keep_damping: bool = False
-    keep_frictionloss: bool = False
-    keep_armature: bool = True
 
 
 # the plant kinds' sections, declared once in gpnft/plants/kinds.py (which registers them here):
@@ -136,10 +50,11 @@ class PlantConfig:
     nominal: dict = field(default_factory=dict)
     actuator_limit: Vec | None = field(default=None, metadata=_check(within(0.0, MAX_ACTUATOR_LIMIT)))
     payload_mass: str | None = None
-    # kind: mjcf only (docs/your-own-robot.md): the controlled joints (default: every hinge/slide driven
-    # by its own actuator), the values the others are held at (default: keyframe 'home', else qpos0),
-    # whether servos become torque motors ("torque") or are refused ("refuse"), and whether a free joint
-    # at the root (a floating or mobile base) is welded to the world at its keyframe pose ("fixed") or refused
+    # for the kinds that declare them (config.kind_fields; docs/your-own-robot.md): the controlled joints
+    # (default: every hinge/slide driven by its own actuator), the values the others are held at (default:
+    # keyframe 'home', else qpos0), whether servos become torque motors ("torque") or are refused
+    # ("refuse"), and whether a free joint at the root (a floating or mobile base) is welded to the world
+    # at its keyframe pose ("fixed") or refused
     joints: list[str] | None = None
     hold: dict = field(default_factory=dict)
     servos: Literal["torque", "refuse"] = "torque"
@@ -148,8 +63,8 @@ class PlantConfig:
 
 @dataclass(frozen=True)
 class TaskReference:
-    """``reference`` in the task space of a site or body of an mjcf model: joint references come
-    from inverse kinematics on the true kinematics at load (gpnft/plants/cartesian.py).
+    """``reference`` in the task space of a site or body of the model (a plant kind that takes one):
+    joint references come from inverse kinematics on the true kinematics at load (gpnft/plants/cartesian.py).
 
     ``position``: 3 formulas of t (m, world frame). ``orientation``: ``hold`` (the frame's orientation
     at the start posture), ``free`` (position only), or 4 formulas of a quaternion (w, x, y, z; world

@@ -1,19 +1,41 @@
 """The paper's two benchmark plants: the two-link arm (models/two_link_arm.xml) and the
 Clohessy-Wiltshire chaser (models/chaser.xml), their specs with a scenario's parameters written in,
-and the chaser's analytic CW terms."""
+the chaser's analytic CW terms, and their ``plant.truth`` / ``plant.nominal`` sections
+(:class:`ArmParams`, :class:`ChaserParams`)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
-from ..config import ArmParams, ChaserParams, models_dir
+from ..config import models_dir
+from ..config.checks import LENGTH_RANGE, MASS_RANGE, within
+from ..config.checks import check as _check
 from .payload import DEFAULT_RADIUS, add_payload
 
 PAYLOAD_RADIUS = DEFAULT_RADIUS  # m, sphere carried at the arm's tip
 _INERTIA_RATIO_AXIAL = 0.01  # inertia about a link's own axis, as a fraction of m l^2 / 4
+
+
+@dataclass(frozen=True)
+class ArmParams:
+    """Two-link arm: masses (kg) and lengths (m); COM at l/2, I = m l^2 / 4."""
+
+    m1: float = field(metadata=_check(within(*MASS_RANGE, lo_open=False)))
+    l1: float = field(metadata=_check(within(*LENGTH_RANGE, lo_open=False)))
+    m2: float = field(metadata=_check(within(*MASS_RANGE, lo_open=False)))
+    l2: float = field(metadata=_check(within(*LENGTH_RANGE, lo_open=False)))
+    gravity: float = field(default=9.81, metadata=_check(within(0.0, 1000.0, lo_open=False)))
+
+
+@dataclass(frozen=True)
+class ChaserParams:
+    """Chaser: mass (kg) and the target's mean orbital rate n0 (rad/s)."""
+
+    mass: float = field(metadata=_check(within(*MASS_RANGE, lo_open=False)))
+    n0: float = field(metadata=_check(within(0.0, 1.0, lo_open=False)))  # rad/s
 
 
 def _set_link(spec: mujoco.MjSpec, index: int, mass: float, length: float) -> None:

@@ -21,13 +21,14 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from ..config import ArmParams, ChaserParams, MjcfNominal, MjcfTruth, Scenario
+from ..config import Scenario
 from ..config.formula import Formula
 from ..config.kind_fields import KIND_FIELDS, KindFields, register_kind_fields
 from ..config.sections import PLANT_SECTIONS, register_plant_sections
 from . import chaser
-from .benchmarks import PAYLOAD_RADIUS, CWTerms, arm_spec, chaser_spec
+from .benchmarks import PAYLOAD_RADIUS, ArmParams, ChaserParams, CWTerms, arm_spec, chaser_spec
 from .mjcf import FRICTION_VELOCITY, build_specs, check_scenario_ranges, inspect_model, model_options, prepare_raw, scenario_task
+from .mjcf_sections import MjcfNominal, MjcfTruth
 from .payload import payload_forces, unit_inertia
 from .scene import DEFAULT_SCENE, KindScene
 

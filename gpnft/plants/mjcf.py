@@ -15,9 +15,9 @@ or kept (a scene's static geometry) is done first (:mod:`.published`, :mod:`.hel
 
 Truth = the file as written (its masses, inertias, damping, friction loss, armature, springs,
 gravity, integrator) with the scenario's time step, contacts off unless ``plant.truth.contacts``,
-and the additions of :class:`~gpnft.config.MjcfTruth`. Nominal = the same file through
+and the additions of :class:`~gpnft.plants.mjcf_sections.MjcfTruth`. Nominal = the same file through
 :class:`mujoco.MjSpec` with every body's compiled inertial written back explicitly and scaled as
-:class:`~gpnft.config.MjcfNominal` declares; damping, friction loss and armature dropped unless kept.
+:class:`~gpnft.plants.mjcf_sections.MjcfNominal` declares; damping, friction loss and armature dropped unless kept.
 """
 
 from __future__ import annotations
@@ -32,18 +32,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from ..config import (
-    MjcfBodyNominal,
-    MjcfJointExtra,
-    MjcfNominal,
-    MjcfTruth,
-    Scenario,
-    models_dir,
-)
+from ..config import Scenario, models_dir
 from ..config.convert import build as _build
 from ..config.formula import Formula, FormulaError
 from ..errors import ConfigError, ModelError
 from .inertia import InertiaCheck
+from .mjcf_sections import MjcfBodyNominal, MjcfJointExtra, MjcfNominal, MjcfTruth
 from .payload import DEFAULT_RADIUS, add_payload, unit_inertia
 from .published import ModelOptions, Preparation, prepared_spec
 from .published import compile_model as _compile
