@@ -4,7 +4,7 @@
         [--baseline CHECKOUT] [--clock wall|cpu]
 
 Prints steps per second, the ratio to the bare loop, to the NFTTSM loop and to real time, and the
-controller's time per step (p50 / p99 µs, compensator + law, as the loop measures it) for: bare
+controller's time per step (p50 / p99 µs, estimator + law, as the loop measures it) for: bare
 mj_step, the full loop with PID and NFTTSM (u_wGPR), the NFTTSM loop again (the noise between two
 equal rows) and without the controller timing (what the timing costs), GP-NFTTSM with the exact
 predictor (variance every step), the sparse predictor (gp.method: sparse) at each --sizes M, the
@@ -92,16 +92,17 @@ def _rows(args) -> dict:
             from gpnft.gp.exact import load_gp
 
             sys.path.insert(0, str(ROOT))
-            from tests.sklearn_reference import SklearnCompensator
+            from tests.sklearn_reference import SklearnStepGP
         except ImportError:
-            from gpnft.gp.model import SklearnCompensator, load_gp
+            from gpnft.gp.model import SklearnCompensator as SklearnStepGP  # an older checkout
+            from gpnft.gp.model import load_gp
 
         var1 = with_gp(sc, variance_every=1)
         exact = with_gp(var1, method="exact", online=False)
         rows["gp-nfttsm exact (variance every step)"] = lambda: loop(exact, make_controller("gp-nfttsm", exact, args.model))
         for M in [int(v) for v in args.sizes.split(",") if v.strip()]:
             s = with_gp(var1, method="sparse", size=M, online=False)
-            est = make_controller("gp-nfttsm", s, args.model).compensator
+            est = make_controller("gp-nfttsm", s, args.model).estimator
             label = f"gp-nfttsm sparse M <= {M} (M = {getattr(est, 'model', est).M})"
             rows[label] = lambda s=s: loop(s, make_controller("gp-nfttsm", s, args.model))
         so = with_gp(var1, online=True)
@@ -116,7 +117,7 @@ def _rows(args) -> dict:
         )
         gp = load_gp(args.model)
         rows[NAIVE] = lambda: loop(
-            sc, NFTTSM(sc.controllers.nfttsm, compensator=SklearnCompensator(gp), name="naive"), args.naive_steps
+            sc, NFTTSM(sc.controllers.nfttsm, estimator=SklearnStepGP(gp), name="naive"), args.naive_steps
         )
     rows["_info"] = lambda: (f"{sc.name}: n = {sc.n}, dt = {sc.simulation.dt} s", sc.simulation.dt)
     return rows

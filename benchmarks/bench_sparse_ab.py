@@ -26,7 +26,7 @@ from gpnft.gp.exact import load_gp
 from gpnft.plants.base import Plant
 from gpnft.plants.scenario import load_scenario
 from gpnft.sim.loop import simulate
-from tests.sklearn_reference import SklearnCompensator  # noqa: E402
+from tests.sklearn_reference import SklearnStepGP  # noqa: E402
 
 
 def load_old(path: str):
@@ -53,10 +53,10 @@ def main() -> None:
     cfg = sc.controllers.nfttsm
     rows = {
         "nfttsm loop": (lambda: NFTTSM(cfg), args.steps),
-        "sparse, old code": (lambda: NFTTSM(cfg, compensator=old), args.steps),
-        "sparse, current code": (lambda: NFTTSM(cfg, compensator=new), args.steps),
+        "sparse, old code": (lambda: NFTTSM(cfg, estimator=old), args.steps),
+        "sparse, current code": (lambda: NFTTSM(cfg, estimator=new), args.steps),
         "naive scikit-learn predict per step": (
-            lambda: NFTTSM(cfg, compensator=SklearnCompensator(gp)),
+            lambda: NFTTSM(cfg, estimator=SklearnStepGP(gp)),
             max(200, args.steps // 10),
         ),
     }

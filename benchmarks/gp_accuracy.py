@@ -52,7 +52,7 @@ def main() -> None:
     for label, s, model in runs:
         ctrl = make_controller("gp-nfttsm", s, model)
         ro = run_controller(s, ctrl).rollout
-        comp = ctrl.compensator
+        comp = ctrl.estimator
         if label == "exact":
             size = f"N = {len(comp.X)}"
         elif label.startswith("sparse"):

@@ -39,7 +39,7 @@ def main() -> None:
     sc = dataclasses.replace(sc, gp=dataclasses.replace(sc.gp, online=True, variance_every=1))
     ctrl = make_controller("gp-nfttsm", sc, args.model)
     simulate(sc, ctrl, duration=2000 * sc.simulation.dt, record_scene=False)
-    gp = ctrl.compensator.model
+    gp = ctrl.estimator.model
     if gp._compiled is None:
         raise SystemExit("the compiled kernels are off (numba missing or GPNFT_JIT=0)")
     remember, predict, packed, Hu = gp._compiled
@@ -57,9 +57,11 @@ def main() -> None:
 
         return call
 
+    after = gp.law_after_step()  # the compiled label step, as the estimator calls it
+
     def gp_alone():
         gp.predict_step(x, mu, var)
-        gp.after_step_of_law(x, u, None)
+        after(x, u, None)
 
     rows = {
         "controller: law (25) + the online GP": lambda: ctrl.compute(x, u),

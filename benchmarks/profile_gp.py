@@ -3,7 +3,7 @@
     python benchmarks/profile_gp.py --config arm7 --model runs/arm7/model.npz --steps 3000 [--set gp.online=true]
 
 Prints pyinstrument's top lines of the simulate() call (setup excluded), then the controller's
-compute per step (compensator + law, ``Controller.compute`` wrapped in ``time.perf_counter_ns``)
+compute per step (estimator + law, ``Controller.compute`` wrapped in ``time.perf_counter_ns``)
 as p50 / p99 / max in µs and p99 as a fraction of dt. ``--set`` takes ``gp.FIELD=VALUE`` (YAML
 values) like ``gpnft run``. ``--no-profile`` skips pyinstrument (its sampling slows the run).
 """

@@ -36,8 +36,7 @@ if TYPE_CHECKING:
     from .controllers.base import Controller
     from .gp.dataset import Dataset
     from .gp.exact import GPModel
-    from .gp.online import OnlineGP
-    from .gp.sparse import SparseGP
+    from .gp.methods import GPModelProtocol
     from .plants.base import Plant
     from .sim.loop import Rollout
     from .sim.runner import RunResult
@@ -291,25 +290,20 @@ def save_dataset(dataset: Dataset, path: str | Path) -> Path:
     return _save(dataset, path)
 
 
-def load_model(path: str | Path) -> GPModel | SparseGP | OnlineGP:
-    """Read a GP model file of any kind — exact (``gpnft train``), sparse or online — by its
-    ``format`` (no pickle; validated, factors recomputed). ``model.predict(X)`` gives mean and
-    variance (m, n) for the exact and sparse kinds."""
-    from .gp.compensator import load_model as _load
+def load_model(path: str | Path) -> GPModelProtocol:
+    """Read a GP model file of any method — exact (``gpnft train``), sparse, online, or one registered
+    later (gpnft/gp/methods.py) — by its ``format`` (no pickle; validated, factors recomputed).
+    ``model.predict(X)`` gives mean and variance (m, n)."""
+    from .gp.models import load_model as _load
 
     return _load(path)
 
 
-def save_model(model: GPModel | SparseGP | OnlineGP, path: str | Path) -> Path:
-    """Write a GP model (exact, sparse or online) as ``.npz`` (atomically)."""
-    from .gp.exact import GPModel, save_gp
-    from .gp.online import OnlineGP, save_online
-    from .gp.sparse import SparseGP, save_sparse
+def save_model(model: GPModelProtocol, path: str | Path) -> Path:
+    """Write a GP model (exact, sparse, online, ...) as ``.npz`` in its method's format (atomically)."""
+    from .gp.models import save_model as _save
 
-    for cls, save in ((GPModel, save_gp), (SparseGP, save_sparse), (OnlineGP, save_online)):
-        if isinstance(model, cls):
-            return save(model, path)
-    raise GpnftError(f"save_model: not a gpnft GP model: {type(model).__name__}")
+    return _save(model, path)
 
 
 def write_metrics(path: str | Path, metrics: dict) -> Path:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from gpnft.controllers.base import StepInput
+from gpnft.controllers.estimators import StepGP
 from gpnft.gp.exact import GPModel
 from gpnft.gp.features import FeatureWriter
 
@@ -23,8 +24,10 @@ def to_sklearn(model: GPModel):
     return regs
 
 
-class SklearnCompensator:
-    """The naive per-step predictor: scikit-learn ``predict(return_std=True)`` every step."""
+class SklearnStepGP(StepGP):
+    """The naive per-step predictor: scikit-learn ``predict(return_std=True)`` every step (a StepGP)."""
+
+    method = "sklearn"
 
     def __init__(self, model: GPModel):
         self.model = model

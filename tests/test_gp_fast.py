@@ -5,9 +5,9 @@ import pytest
 
 from gpnft.controllers import StepInput
 from gpnft.errors import DataError
-from gpnft.gp.compensator import load_model, make_compensator
 from gpnft.gp.exact import train_gp
 from gpnft.gp.kernels import pivoted_cholesky_points
+from gpnft.gp.models import load_model, make_gp_model
 from gpnft.gp.online import OnlineGP
 from gpnft.gp.sparse import SparseGP, load_sparse, save_sparse
 
@@ -147,10 +147,10 @@ def test_gp_nfttsm_without_model_needs_online(arm):
     from gpnft.errors import GpnftError
 
     with pytest.raises(GpnftError, match="needs a trained model"):
-        make_compensator(arm, None)
+        make_gp_model(arm, None)
 
 
-def test_sparse_compensator_in_the_loop_allocates_nothing_per_step(model):
+def test_sparse_gp_model_in_the_loop_allocates_nothing_per_step(model):
     """tracemalloc: the sparse and online per-step paths allocate no numpy arrays."""
     import tracemalloc
 
@@ -208,7 +208,7 @@ def test_cold_length_scale_must_match_the_inputs(arm):
 
     sc = dataclasses.replace(arm, gp=dataclasses.replace(arm.gp, online=True, cold_length_scale=[1.0, 2.0]))
     with pytest.raises(DataError, match=r"gp\.cold_length_scale needs 1 or 7 values \(one per GP input\), got 2"):
-        make_compensator(sc, None)
+        make_gp_model(sc, None)
 
 
 def test_sparse_variance_every_k_holds_the_last_variance(model):

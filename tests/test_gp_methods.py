@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from gpnft.errors import ConfigError
-from gpnft.gp.compensator import make_compensator
 from gpnft.gp.methods import GP_METHODS, offline_predictor
+from gpnft.gp.models import make_gp_model
 from gpnft.gp.online import OnlineGP
 from gpnft.gp.sparse import SparseGP
 from gpnft.plants.scenario import load_scenario
@@ -32,16 +32,16 @@ def with_gp(sc, **kw):
     return dataclasses.replace(sc, gp=dataclasses.replace(sc.gp, **kw))
 
 
-def test_each_method_builds_its_compensator(arm_model):
+def test_each_method_builds_its_gp_model(arm_model):
     sc, gp = arm_model
-    assert make_compensator(with_gp(sc, method="exact"), gp) is gp
-    assert isinstance(make_compensator(with_gp(sc, method="sparse"), gp), SparseGP)
-    a = make_compensator(with_gp(sc, method="online"), gp)
-    b = make_compensator(with_gp(sc, method="exact", online=True), gp)  # the older spelling
+    assert make_gp_model(with_gp(sc, method="exact"), gp) is gp
+    assert isinstance(make_gp_model(with_gp(sc, method="sparse"), gp), SparseGP)
+    a = make_gp_model(with_gp(sc, method="online"), gp)
+    b = make_gp_model(with_gp(sc, method="exact", online=True), gp)  # the older spelling
     assert isinstance(a, OnlineGP) and isinstance(b, OnlineGP)
     Xq = np.random.default_rng(0).normal(size=(5, len(gp.x_mean)))
     np.testing.assert_array_equal(a.predict(Xq)[0], b.predict(Xq)[0])
-    assert isinstance(make_compensator(with_gp(sc, method="online"), None), OnlineGP)  # cold start
+    assert isinstance(make_gp_model(with_gp(sc, method="online"), None), OnlineGP)  # cold start
     # data collection's GP rounds never learn online: the online method stands in with the sparse predictor
     assert isinstance(offline_predictor(with_gp(sc, method="online"), gp), SparseGP)
     assert offline_predictor(with_gp(sc, method="exact"), gp) is gp

@@ -83,7 +83,7 @@ def _law_pair(cfg, n, compensated, lo, hi):
     out = []
     for compiled in (True, False):
         comp = Fixed() if compensated else None
-        ctrl = NFTTSM(cfg, compensator=comp)
+        ctrl = NFTTSM(cfg, estimator=comp)
         ctx = jit.disabled() if not compiled else _nothing()
         with ctx:
             ctrl.reset(n, 1e-3, lo, hi)

@@ -1,7 +1,7 @@
 """The stacked NFTTSM law (37 numpy calls) gives the same bits as law (25) written one operation on
 one (n,) array at a time (the form before: kept here verbatim as the reference), for any exponents,
 including numpy's scalar fast paths (2, 0.5, -1), 1 to 7 axes, zero errors, limits at 0 and a GP-like
-compensator."""
+estimate of d."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from gpnft.controllers import NFTTSM, StepInput
+from gpnft.controllers.estimators import StepGP
 
 TINY = np.finfo(float).tiny
 
@@ -76,8 +77,10 @@ def reference_law(c, x, mu, var, K_c, K_max, lo, hi):
     return u, s
 
 
-class _Known:
-    """A compensator writing given estimates (as a GP would: mean and variance per axis)."""
+class _Known(StepGP):
+    """A GP model writing given estimates (mean and variance per axis)."""
+
+    method = "known"
 
     def __init__(self):
         self.mu = self.var = None
@@ -111,7 +114,7 @@ def test_stacked_law_equals_the_one_row_law_bit_for_bit(arm, case, n):
         for limits in ("none", "finite", "zero"):
             lo, hi = {"none": (-np.inf, np.inf), "finite": (-3.0, 3.0), "zero": (0.0, 3.0)}[limits]
             lo, hi = np.full(n, lo), np.full(n, hi)
-            ctrl = NFTTSM(c, compensator=comp if compensated else None)
+            ctrl = NFTTSM(c, estimator=comp if compensated else None)
             ctrl.reset(n, 1e-3, lo, hi)
             x, u = StepInput(n), np.zeros(n)
             for it in range(120):

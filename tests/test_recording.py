@@ -88,7 +88,7 @@ def test_gp_band_is_recorded(tmp_path, arm):
     sc = dataclasses.replace(arm, simulation=dataclasses.replace(arm.simulation, duration=1.0))
     ds = collect(sc, samples=60, strategy="rollout", seed=0, rounds=1, log=lambda *_: None)
     gp = train_gp(ds.X, ds.Y, ds.meta, holdout=0.0, log=lambda *_: None)
-    ro = simulate(sc, NFTTSM(sc.controllers.nfttsm, compensator=gp, name="gp-nfttsm"))
+    ro = simulate(sc, NFTTSM(sc.controllers.nfttsm, estimator=gp, name="gp-nfttsm"))
     path = write_recording(tmp_path / "run.rrd", [ro], Plant(sc).model, "", gp.info())
     rows, static, _, views, _ = read(path)
     for ax in sc.axes:

@@ -66,7 +66,7 @@ def test_a_run_times_its_controller_apart_from_the_rest_of_the_step(arm):
     assert 0 < us["p50"] <= us["p99"] <= us["max"]
     labels, values = ro.extras["series"][TIMING_SERIES]
     assert labels == ["controller_us"] and np.array_equal(values[:, 0], ns / 1e3)
-    assert "controller (compensator + law) per step" in format_table(m) and "controller µs p50 / p99" in markdown_table([m])
+    assert "controller (estimator + law) per step" in format_table(m) and "controller µs p50 / p99" in markdown_table([m])
     untimed = simulate(arm, NFTTSM(arm.controllers.nfttsm), duration=0.2, record_scene=False, time_controller=False)
     assert untimed.controller_ns is None and "timing" not in compute_metrics(untimed)
     assert TIMING_SERIES not in untimed.extras.get("series", {})

@@ -32,6 +32,7 @@ are, not the observer's error, and law (41), which has no K_GP term, does not us
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
@@ -81,21 +82,60 @@ class NoEstimate:
         return {}
 
 
+class StepGP(Protocol):
+    """A GP model as the loop calls it, each step, through :class:`GPEstimate`.
+
+    Every GP method's model (gpnft/gp/methods.py: exact, sparse, online, or one registered later)
+    satisfies it; the full GP-model protocol, with its file format, save and load, is
+    ``gpnft.gp.methods.GPModelProtocol``, which extends this one. A class that names it as a base
+    inherits the defaults below (it does not learn, no extra series).
+    """
+
+    method: str  # its gp.method name
+    variance_every: int = 1  # the variance is recomputed every k steps (held in between)
+    learns: bool = False  # True: after_step(x, u) receives every step's applied u (the online GP learns from the labels)
+
+    def prepare(self, n: int) -> None:
+        """Preallocate the per-step buffers for n axes (and reset any state learnt in a run)."""
+        raise NotImplementedError
+
+    def predict_step(self, x: StepInput, mean_out: np.ndarray, var_out: np.ndarray) -> None:
+        """Write the mean of d and its variance (n,) at the current step, allocation-free."""
+        raise NotImplementedError
+
+    def after_step(self, x: StepInput, u: np.ndarray) -> None:
+        """The applied u_k (n,) after the law (called only when ``learns``)."""
+        return None
+
+    def law_after_step(self) -> Callable[[StepInput, np.ndarray, np.ndarray], None] | None:
+        """After :meth:`prepare`: a direct ``Estimator.after_step(x, u, a)`` (a learner's compiled label step), or
+        None (then :meth:`after_step` is called when ``learns``)."""
+        return None
+
+    def info(self) -> dict | None:
+        """What the recording stores about the model (its metadata and hyperparameters), or None."""
+        return None
+
+    def series(self, steps: int) -> dict:
+        """Extra per-step series for the recording (name -> (labels, array (steps, m))); {} if none."""
+        return {}
+
+
 class GPEstimate(NoEstimate):
-    """A GP model (exact, sparse or online) as an estimator: its mean and variance of d."""
+    """A GP model (:class:`StepGP`: exact, sparse, online, ...) as an estimator: its mean and variance of d."""
 
     name = "gp"
 
-    def __init__(self, model):
+    def __init__(self, model: StepGP):
         self.model = model
-        self._learns = hasattr(model, "after_step")  # the online GP takes each step's label
+        self._learns = model.learns  # the online GP takes each step's label
 
     def prepare(self, n, dt, u_low, u_high) -> None:
         self.model.prepare(n)
         self.predict_step = self.model.predict_step  # one call less per step
-        fast_after = getattr(self.model, "after_step_of_law", None)  # the online GP's compiled label step
-        if fast_after is not None:
-            self.after_step = fast_after
+        direct = self.model.law_after_step() if self._learns else None  # the online GP's compiled label step
+        if direct is not None:
+            self.after_step = direct
         else:
             self.__dict__.pop("after_step", None)
 
@@ -107,14 +147,14 @@ class GPEstimate(NoEstimate):
             self.model.after_step(x, u)
 
     def info(self) -> dict | None:
-        return self.model.info() if hasattr(self.model, "info") else None
+        return self.model.info()
 
     def series(self, steps: int) -> dict:
-        return self.model.series(steps) if hasattr(self.model, "series") else {}
+        return self.model.series(steps)
 
 
-def as_estimator(obj) -> Estimator | None:
-    """An Estimator as it is; a GP model (exact, sparse, online) wrapped in :class:`GPEstimate`; None."""
+def as_estimator(obj: Estimator | StepGP | None) -> Estimator | None:
+    """An Estimator as it is; a GP model (:class:`StepGP`) wrapped in :class:`GPEstimate`; None."""
     if obj is None or isinstance(obj, NoEstimate):
         return obj
     return GPEstimate(obj)

@@ -1,6 +1,6 @@
 """Non-singular fixed-time terminal sliding mode control, law (25) (docs/theory.md#surface, #law-25).
 
-With ``compensator=None`` this is the paper's "u_wGPR" (mu = 0, K_GP = K_c); with an estimator of d
+With ``estimator=None`` this is the paper's "u_wGPR" (mu = 0, K_GP = K_c); with an estimator of d
 (gpnft/controllers/estimators.py) it is law (25) with mu = d̂ and K_GP = clip(K_c + k_var var, K_max):
 GP-NFTTSM with the GP's mean and variance, TDE, the ESO, the ESO on the GP's residual.
 """
@@ -14,7 +14,7 @@ import numpy as np
 from ..config import NFTTSMConfig
 from ..kernels import law25
 from .base import Controller, StepInput, clip_by_max_min
-from .estimators import Estimator, as_estimator
+from .estimators import Estimator, StepGP, as_estimator
 
 TINY = np.finfo(float).tiny
 
@@ -39,11 +39,11 @@ def surface(c: NFTTSMConfig, d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
 class NFTTSM(Controller):
     name = "nfttsm"
 
-    def __init__(self, cfg: NFTTSMConfig, compensator: Estimator | object | None = None, name: str | None = None):
-        """``compensator``: an Estimator, or a GP model (wrapped), or None (no compensation)."""
+    def __init__(self, cfg: NFTTSMConfig, estimator: Estimator | StepGP | None = None, name: str | None = None):
+        """``estimator``: an Estimator of d, or a GP model (wrapped in GPEstimate), or None (no compensation)."""
         self.cfg = cfg
-        self.compensator = self.estimator = as_estimator(compensator)
-        self.has_estimate = compensator is not None
+        self.estimator = as_estimator(estimator)
+        self.has_estimate = estimator is not None
         if name:
             self.name = name
 
@@ -55,8 +55,8 @@ class NFTTSM(Controller):
         self.K = self.K_c.copy()
         self.mu[:] = 0.0
         self.var[:] = 0.0
-        if self.compensator is not None:
-            self.compensator.prepare(n, dt, self.u_low, self.u_high)
+        if self.estimator is not None:
+            self.estimator.prepare(n, dt, self.u_low, self.u_high)
         self._law = _LawBuffers(c, n, self.u_low, self.u_high)
         self._compiled = _compiled_law(c, n, self.u_low, self.u_high)
 
@@ -68,19 +68,19 @@ class NFTTSM(Controller):
             self.compute_numpy(x, u)
             return
         surface, command, clip, C, W = k
-        comp = self.compensator
+        est = self.estimator
         surface(x.data, C, W, self.s)
-        if comp is not None:
-            comp.predict_step(x, self.mu, self.var)
-        command(C, W, self.s, self.K, self.mu, self.var, comp is not None)
+        if est is not None:
+            est.predict_step(x, self.mu, self.var)
+        command(C, W, self.s, self.K, self.mu, self.var, est is not None)
         v = W[law25.V]
         _dot(x.H0, v, u)
         if clip is not None:
             clip(u, C)
         else:
             np.clip(u, self.u_low, self.u_high, out=u)
-        if comp is not None:
-            comp.after_step(x, u, v)
+        if est is not None:
+            est.after_step(x, u, v)
 
     def compute_numpy(self, x: StepInput, u: np.ndarray) -> None:
         """Law (25) into u: 37 numpy calls on the contiguous views of :class:`_LawBuffers` (rows of the
@@ -118,8 +118,8 @@ class NFTTSM(Controller):
             _pow(b, e, o)  # |s|^ρ1, |s|^ρ3
         _mul(W, r56m, W)  # ρ5|s|^ρ1, ρ6|s|^ρ3, -(1/ρ2)(R̄+R) sig^(2-ρ2)(δ2)
         _add(W2, x.qrdd, v)  # u_eq bracket: -(1/ρ2)(R̄+R) sig^(2-ρ2)(δ2) + q_d'' (- μ below)
-        if self.compensator is not None:
-            self.compensator.predict_step(x, self.mu, self.var)
+        if self.estimator is not None:
+            self.estimator.predict_step(x, self.mu, self.var)
             _sub(v, self.mu, v)
             _mul(self.var, kvar, K)
             _add(K, self.K_c, K)
@@ -140,12 +140,12 @@ class NFTTSM(Controller):
             _min(u, self.u_high, out=u)
         else:
             np.clip(u, self.u_low, self.u_high, out=u)
-        if self.compensator is not None:
-            self.compensator.after_step(x, u, v)  # u = H0 v: v is the commanded nominal acceleration
+        if self.estimator is not None:
+            self.estimator.after_step(x, u, v)  # u = H0 v: v is the commanded nominal acceleration
 
     def params(self) -> dict:
-        est = self.compensator.name if self.compensator is not None else "none"
-        return {"law": "NFTTSM (25)", **asdict(self.cfg), "estimator": est, "compensated": self.compensator is not None}
+        est = self.estimator.name if self.estimator is not None else "none"
+        return {"law": "NFTTSM (25)", **asdict(self.cfg), "estimator": est, "compensated": self.estimator is not None}
 
 
 # np.power with a scalar exponent of 2, 0.5 or -1 computes x*x, sqrt(x) or 1/x on NumPy 2.4 (2.0 calls

@@ -1,4 +1,4 @@
-"""Compensators that replay the lumped disturbance of the previous step.
+"""Estimators that replay the lumped disturbance of the previous step.
 
 ``OneStepLateTruth`` (oracle-nfttsm): d_{k-1} = q''_{k-1} - H0(q_{k-1})^-1 u_{k-1} from the *true*
 state, exactly what a perfect GP could predict from the last sample; NFTTSM with it bounds what any
@@ -50,6 +50,6 @@ class TimeDelayEstimate(NoEstimate):
         mujoco.mju_cholSolve(self._Hinv_u, self._L, u)
 
 
-def OneStepLateTruth() -> TimeDelayEstimate:  # noqa: N802 - named as the compensator it builds
+def OneStepLateTruth() -> TimeDelayEstimate:  # noqa: N802 - named as the estimator it builds
     """The oracle: :class:`TimeDelayEstimate` on the true state."""
     return TimeDelayEstimate(truth=True)

@@ -184,7 +184,7 @@ def build(name: str, scenario, model: str | Path | Any | None = None, make_gp: C
     """The controller ``name`` with the scenario's parameters.
 
     ``model``: a GP model file or object, for the controllers that need a GP; ``make_gp(scenario,
-    model, name)`` turns it into the per-step GP (``gpnft.gp.compensator.make_compensator``, which
+    model, name)`` turns it into the per-step GP (``gpnft.gp.models.make_gp_model``, which
     ``gpnft.sim.runner.make_controller`` passes).
     """
     spec = lookup(name, scenario)

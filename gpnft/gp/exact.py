@@ -15,14 +15,16 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
 from scipy.linalg import cho_solve, cholesky, solve_triangular
 from scipy.linalg.blas import dtrsv
 
+from ..config import GPConfig
 from ..controllers.base import StepInput
+from ..controllers.estimators import StepGP
 from ..errors import DataError, GpnftError
 from ..files import json_default, write_npz
 from .checks import check_hyperparameters, check_meta, short_repr
@@ -30,9 +32,11 @@ from .dataset import Dataset
 from .features import FeatureWriter, feature_names
 from .io import FORMAT, SCALING_AND_KERNEL_NDIM, first_line, load_npz, scaling_and_kernel_arrays
 from .kernels import pivoted_cholesky_points, rbf
+from .methods import GPMethod, register
 from .multistart import StartResult, best_index, log_evidence, optimise_start, poor_fit_warning, start_points, summary
 
 SKLEARN_JITTER = 1e-10  # GaussianProcessRegressor's default alpha, added to the training diagonal
+GP_DEFAULTS = {f.name: f.default for f in fields(GPConfig)}  # the scenario's gp section's defaults (one place: GPConfig)
 
 
 @dataclass
@@ -48,8 +52,12 @@ class OutputGP:
 
 
 @dataclass
-class GPModel:
-    """n independent GPs on shared inputs; see the module docstring for the kernel."""
+class GPModel(StepGP):
+    """n independent GPs on shared inputs; see the module docstring for the kernel. The ``exact``
+    method's model (gpnft.gp.methods.GPModelProtocol)."""
+
+    method = "exact"
+    format = FORMAT
 
     X: np.ndarray  # (N, F) raw training inputs
     Y: np.ndarray  # (N, n) raw training outputs (lumped disturbance d)
@@ -92,7 +100,7 @@ class GPModel:
                 var[:, j] = np.maximum(o.constant + o.noise - np.sum(v * v, axis=0), 0.0)
         return mean * self.y_std + self.y_mean, var * self.y_std**2
 
-    # ---- the per-step compensator (fits NFTTSM's Compensator protocol)
+    # ---- the per-step predictor (gpnft.controllers.estimators.StepGP)
 
     def prepare(self, n: int) -> None:
         """Preallocate everything the per-step predictor needs."""
@@ -145,6 +153,13 @@ class GPModel:
 
     def check_compatible(self, scenario, path: str) -> None:
         check_meta_compatible(self.meta, scenario, path)
+
+    def save(self, path: str | Path) -> Path:
+        return save_gp(self, path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> GPModel:
+        return load_gp(path)
 
     def info(self) -> dict:
         """Hyperparameters and training summary, for recordings and reports."""
@@ -252,14 +267,15 @@ def train_options(
     section stored in the dataset; validated (one-line :class:`GpnftError` naming the option)."""
     from ..config import MAX_GP_POINTS, MAX_SEED
 
-    d = dataset.meta.get("gp_defaults") or {}
+    d, G = dataset.meta.get("gp_defaults") or {}, GP_DEFAULTS
     opts = {
-        "ard": d.get("ard", False) if ard is None else ard,
+        "ard": d.get("ard", G["ard"]) if ard is None else ard,
+        # a dataset without a scenario's gp section (made in code): one start, as train_gp (gp.restarts is the scenario's)
         "restarts": d.get("restarts", 0) if restarts is None else restarts,
-        "max_points": d.get("max_points", 1005) if max_points is None else max_points,
-        "holdout": d.get("holdout", 0.2) if holdout is None else holdout,
-        "noise_floor": d.get("noise_floor", 1e-6),
-        "fit_points": d.get("fit_points", 300) if fit_points is None else fit_points,
+        "max_points": d.get("max_points", G["max_points"]) if max_points is None else max_points,
+        "holdout": d.get("holdout", G["holdout"]) if holdout is None else holdout,
+        "noise_floor": d.get("noise_floor", G["noise_floor"]),
+        "fit_points": d.get("fit_points", G["fit_points"]) if fit_points is None else fit_points,
         # the collection's last intermediate GP (Algorithm 1, round >= 2): where the optimiser starts
         "warm_start": dataset.meta.get("gp_warm_start"),
     }
@@ -303,8 +319,8 @@ def train_gp(
     ard: bool = False,
     restarts: int = 0,
     max_points: int | None = None,
-    holdout: float = 0.2,
-    noise_floor: float = 1e-6,
+    holdout: float = GP_DEFAULTS["holdout"],
+    noise_floor: float = GP_DEFAULTS["noise_floor"],
     seed: int = 0,
     log=print,
     fit_points: int | None = None,
@@ -486,3 +502,14 @@ def load_gp(path: str | Path) -> GPModel:
     if not all(np.all(np.isfinite(o.alpha)) and np.all(np.isfinite(o.L)) for o in model.outputs):
         raise DataError(f"{path}: its kernel matrix is too ill-conditioned to use (non-finite solve); the file is corrupted")
     return model
+
+
+register(
+    GPMethod(
+        "exact",
+        "the trained GP itself: O(N) mean, O(N^2) variance per step (the paper's predictor)",
+        (),
+        lambda sc, model: model,
+        GPModel,
+    )
+)

@@ -1,100 +1,120 @@
-"""The GP methods, declared once: what ``gp.method`` may be, which ``gp`` fields each reads, and how
-``gp-nfttsm``'s compensator is built from a scenario and a trained model.
+"""The GP methods: what ``gp.method`` may be, what a method's model offers, and the registry.
 
-``make_compensator`` (gpnft/gp/compensator.py), data collection's GP rounds, the CLI's ``gpnft
-schema`` (its ``gp.method`` enum), the config check of ``gp.method`` (:func:`check_method`) and
-the table in docs/gp-speed.md (tests/test_gp_methods.py) all read :data:`GP_METHODS`. A new
-method is its own module plus one :class:`GPMethod` entry here.
+A method registers itself beside its code (``register(GPMethod(...))`` at the end of
+gpnft/gp/exact.py, sparse.py and online.py; a user's module or a test the same way): its name, the
+``gp`` fields it reads, ``fit`` (its model for a run, from the trained exact GP or a model of its
+own) and its model class, which satisfies :class:`GPModelProtocol` and so brings the file
+``format``, ``save`` and ``load``. ``gpnft.load_model`` (a file's ``format`` to its method's
+loader), ``gpnft.save_model`` (a model's class to its method's saver), the run's model
+(gpnft/gp/models.py), data collection's GP rounds, ``gpnft schema`` (the ``gp.method`` enum), the
+config check of ``gp.method`` (:func:`check_method`) and the table in docs/gp-speed.md
+(tests/test_gp_methods.py) all read :data:`GP_METHODS` when asked. Its first read loads the
+built-in methods (gpnft/catalogue.py, through ``config.registries.Catalogue``), so the order is
+exact, sparse, online, then any method registered later.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from pathlib import Path
+from typing import Any, ClassVar, Protocol
 
 from ..config import Scenario
+from ..config.registries import Catalogue
+from ..controllers.estimators import StepGP
 from ..errors import ConfigError, GpnftError
+
+
+class GPModelProtocol(StepGP, Protocol):
+    """What a GP method's model offers: the per-step protocol the loop calls (:class:`StepGP`:
+    ``prepare``, ``predict_step``, ``after_step`` when it ``learns``, ``info``, ``series``), plus
+    batch prediction, the compatibility check against a scenario and its file.
+
+    Fitting is the method's (:attr:`GPMethod.fit`): every method is trained through ``gpnft.train``
+    (the exact GP's hyperparameters by maximum likelihood, gpnft/gp/exact.py) and fits its own
+    model on that one (the sparse posterior, the online GP's prior), or is that model (exact).
+    """
+
+    format: ClassVar[str]  # its file format, the ``format`` of the file's metadata (e.g. "gpnft-gp-sparse/1")
+    meta: dict  # axes, features, phase_periods, scenario, ...
+
+    def predict(self, Xq: Any, return_var: bool = True) -> tuple[Any, Any]:
+        """Mean (m, n) and variance (m, n) of d at raw inputs (m, F), allocating (tests and reports)."""
+        raise NotImplementedError
+
+    def check_compatible(self, scenario: Scenario, path: str) -> None:
+        """DataError unless the model fits the scenario's axes and GP inputs (``path`` names it)."""
+        raise NotImplementedError
+
+    def save(self, path: str | Path) -> Path:
+        """Write the model as a pickle-free ``.npz`` with ``meta["format"] == format`` (atomically)."""
+        raise NotImplementedError
+
+    @classmethod
+    def load(cls, path: str | Path) -> GPModelProtocol:
+        """Read and validate a file of this format (one DataError line on any failure)."""
+        raise NotImplementedError
 
 
 @dataclass(frozen=True)
 class GPMethod:
-    """One ``gp.method``: ``build(scenario, model) -> compensator`` (the Compensator protocol of
-    gpnft/controllers/nfttsm.py); ``model`` is a loaded exact GPModel, a SparseGP, or None."""
+    """One ``gp.method``.
+
+    ``fit(scenario, model) -> GPModelProtocol``: the method's model for a run, from a loaded model (the
+    exact GPModel of ``gpnft train``, a model of this method, or None). ``model``: the class of the
+    method's own model (its ``format``, ``save`` and ``load``). ``resumes``: a model of this method
+    given to a run continues as itself whatever ``gp.method`` says (the online GP's learnt state).
+    """
 
     name: str
     description: str
     fields: tuple[str, ...]  # the gp.* fields it reads beyond the offline GP's own
-    build: Callable[[Scenario, Any], Any]
+    fit: Callable[[Scenario, Any], GPModelProtocol]
+    model: type
     needs_model: bool = True
     offline: str | None = None  # the method data collection's GP rounds use instead (None: this one)
+    resumes: bool = False
+
+    @property
+    def format(self) -> str:
+        return self.model.format
+
+    def load(self, path: str | Path) -> GPModelProtocol:
+        return self.model.load(path)
+
+    def save(self, model: GPModelProtocol, path: str | Path) -> Path:
+        return model.save(path)
 
 
-def _exact(sc: Scenario, model):
-    return model
+GP_METHODS: Catalogue = Catalogue("GP methods")  # name -> GPMethod, in registration order
 
 
-def _sparse(sc: Scenario, model):
-    from .exact import GPModel
-    from .sparse import SparseGP
-
-    return SparseGP.from_exact(model, sc.gp.size) if isinstance(model, GPModel) else model
-
-
-def _online(sc: Scenario, model):
-    from .online import OnlineGP
-
-    g = sc.gp
-    prior = _sparse(sc, model) if model is not None else None
-    return OnlineGP(
-        prior,
-        g.features,
-        sc.axes,
-        g.phase_periods,
-        budget=g.budget,
-        forgetting=g.forgetting,
-        signal_std=g.online_signal_std,
-        noise_std=g.online_noise_std,
-        units=g.online_units,
-        length_scale=g.online_length_scale,
-        cold_length_scale=g.cold_length_scale,
-        seed=g.seed,
-        capacity=sc.steps,
-        source=sc.source,
-    )
+def register(method: GPMethod) -> GPMethod:
+    """Add a GP method (its module calls this at import); a name or format already taken is refused."""
+    taken = [m.name for m in GP_METHODS._items.values() if method.format == m.format and m.name != method.name]
+    if taken:
+        raise GpnftError(f"GP method '{method.name}': format {method.format!r} is already method '{taken[0]}''s")
+    GP_METHODS.register(method.name, method)
+    return method
 
 
-GP_METHODS: dict[str, GPMethod] = {
-    m.name: m
-    for m in (
-        GPMethod("exact", "the trained GP itself: O(N) mean, O(N^2) variance per step (the paper's predictor)", (), _exact),
-        GPMethod(
-            "sparse",
-            "VFE/DTC predictor with at most gp.size inducing points per output: O(M F + M^2) per step",
-            ("size",),
-            _sparse,
-        ),
-        GPMethod(
-            "online",
-            "learns d from every step's label during the run (shared random Fourier features on the sparse model "
-            "as prior, or a cold start without a model)",
-            (
-                "size",
-                "budget",
-                "forgetting",
-                "online_signal_std",
-                "online_noise_std",
-                "online_units",
-                "online_length_scale",
-                "cold_length_scale",
-                "seed",
-            ),
-            _online,
-            needs_model=False,
-            offline="sparse",
-        ),
-    )
-}
+def unregister(name: str) -> None:
+    del GP_METHODS[name]
+
+
+def for_format(fmt: Any) -> GPMethod | None:
+    """The method whose model files have format ``fmt``, or None."""
+    return next((m for m in GP_METHODS.values() if m.format == fmt), None)
+
+
+def for_model(model: Any) -> GPMethod | None:
+    """The method whose model class ``model`` is an instance of, or None."""
+    return next((m for m in GP_METHODS.values() if isinstance(model, m.model)), None)
+
+
+def formats() -> list[str]:
+    return [m.format for m in GP_METHODS.values()]
 
 
 def annotate_schema(schema: dict) -> dict:
@@ -117,19 +137,19 @@ def check_method(sc: Scenario) -> None:
         raise ConfigError(sc.source, "gp.method", f"got '{sc.gp.method}', allowed: {', '.join(GP_METHODS)}")
 
 
-def offline_predictor(sc: Scenario, model) -> Any:
+def offline_predictor(sc: Scenario, model) -> GPModelProtocol:
     """The predictor of data collection's GP rounds: gp.method's (or its ``offline`` stand-in's) on ``model``,
     at the model's own variance schedule."""
     check_method(sc)
     m = GP_METHODS[sc.gp.method]
-    return GP_METHODS[m.offline or m.name].build(sc, model)
+    return GP_METHODS[m.offline or m.name].fit(sc, model)
 
 
-def build(sc: Scenario, model, controller: str = "gp-nfttsm") -> Any:
-    """The GP estimate of ``controller`` for a scenario and a loaded model (or None)."""
+def build(sc: Scenario, model, controller: str = "gp-nfttsm") -> GPModelProtocol:
+    """The GP model of ``controller``'s estimator for a scenario and a loaded model (or None)."""
     m = method_of(sc)
     if model is None and m.needs_model:
         raise GpnftError(f"controller '{controller}' needs a trained model: pass --model MODEL.npz (or set gp.online: true)")
-    comp = m.build(sc, model)
-    comp.variance_every = sc.gp.variance_every
-    return comp
+    gp = m.fit(sc, model)
+    gp.variance_every = sc.gp.variance_every
+    return gp

@@ -30,12 +30,15 @@ import numpy as np
 from scipy.linalg import cholesky, qr, solve_triangular
 
 from ..controllers.base import StepInput
+from ..controllers.estimators import StepGP
 from ..errors import DataError
 from ..files import json_default, write_npz
 from ..kernels import gp_inputs
+from .exact import GPModel, check_meta_compatible
 from .features import FeatureWriter
 from .io import SCALING_AND_KERNEL_NDIM
 from .kernels import pivoted_cholesky_points
+from .methods import GPMethod, register
 
 JITTER = 1e-10  # added to K_mm's diagonal (relative to c), as the exact model adds 1e-10
 
@@ -96,14 +99,16 @@ def variance_factor(o: SparseOutput) -> np.ndarray:
     return np.triu(R)
 
 
-class SparseGP:
-    """The n outputs' sparse posteriors with the exact model's normalisation; fits the Compensator protocol.
+class SparseGP(StepGP):
+    """The n outputs' sparse posteriors with the exact model's normalisation: the ``sparse`` method's model
+    (gpnft.gp.methods.GPModelProtocol).
 
     ``outputs`` may have different numbers of inducing points; the per-step arrays are padded to
     the largest M with entries that contribute exactly zero.
     """
 
     method = "sparse"
+    format = "gpnft-gp-sparse/1"
 
     def __init__(self, outputs: list[SparseOutput], x_mean, x_std, y_mean, y_std, meta: dict):
         self.outputs = outputs
@@ -161,7 +166,7 @@ class SparseGP:
                 var[:, j] = np.maximum(o.constant + o.noise - np.sum(phi * phi, axis=1) + q, 0.0)
         return mean * self.y_std + self.y_mean, var * self.y_std**2
 
-    # ---- the per-step compensator
+    # ---- the per-step predictor (gpnft.controllers.estimators.StepGP)
 
     def prepare(self, n: int, compiled: bool = True) -> None:
         """Per-step buffers for n outputs; ``compiled=False``: not the compiled step's (the online GP, which
@@ -322,12 +327,17 @@ class SparseGP:
         }
 
     def check_compatible(self, scenario, path: str) -> None:
-        from .exact import check_meta_compatible
-
         check_meta_compatible(self.meta, scenario, path)
 
+    def save(self, path: str | Path) -> Path:
+        return save_sparse(self, path)
 
-SPARSE_FORMAT = "gpnft-gp-sparse/1"
+    @classmethod
+    def load(cls, path: str | Path) -> SparseGP:
+        return load_sparse(path)
+
+
+SPARSE_FORMAT = SparseGP.format
 _SPARSE_NDIM = {
     **SCALING_AND_KERNEL_NDIM,
     "inducing_count": 1,
@@ -377,3 +387,19 @@ def load_sparse(path: str | Path) -> SparseGP:
     if meta.get("format") != SPARSE_FORMAT:
         raise DataError(f"{path}: not a gpnft sparse GP model (format {meta.get('format')!r}, expected {SPARSE_FORMAT!r})")
     return sparse_from_npz(a, meta, path)
+
+
+def _fit(sc, model) -> SparseGP:
+    """The sparse posterior of ``gp.size`` inducing points per output on a trained exact GP (a sparse model: itself)."""
+    return SparseGP.from_exact(model, sc.gp.size) if isinstance(model, GPModel) else model
+
+
+register(
+    GPMethod(
+        "sparse",
+        "VFE/DTC predictor with at most gp.size inducing points per output: O(M F + M^2) per step",
+        ("size",),
+        _fit,
+        SparseGP,
+    )
+)

@@ -4,7 +4,7 @@
 (the reference and u_d(t) rows, the record arrays, the controller's outputs bound to the step's
 record row), the plant's external-force hook and the sensor hook (:mod:`gpnft.sim.hooks`). One step k
 then reads the state, the reference row, evaluates the nominal model H0(q), C0 q' + g0, runs the
-controller (compensator + law, timed with ``time.perf_counter_ns``), applies u and the external
+controller (estimator + law, timed with ``time.perf_counter_ns``), applies u and the external
 forces, calls ``mj_step`` and copies one record row. MuJoCo's instability warnings reach the loop
 through its warning callback; non-finite values are checked every ``CHECK_EVERY`` steps.
 """
@@ -38,7 +38,7 @@ class Rollout:
     Arrays are (steps, n) unless noted; ``d_true`` is the true lumped disturbance
     d = q'' - H0(q)^-1 u from MuJoCo's acceleration; ``mu``/``var`` the controller's estimate.
     ``scene_*`` hold body poses at ``scene_hz`` for the 3D view (world frame, MuJoCo order).
-    ``controller_ns`` (steps,) int64: ns each step spent in the controller's compute (compensator +
+    ``controller_ns`` (steps,) int64: ns each step spent in the controller's compute (estimator +
     law), None when the run was not timed.
     """
 

@@ -139,7 +139,7 @@ def format_table(metrics: dict) -> str:
     if tm and tm["controller_us"]:
         us = tm["controller_us"]
         lines.append(
-            f"controller (compensator + law) per step: p50 {us['p50']:.1f} µs, p99 {us['p99']:.1f} µs, max {us['max']:.1f} µs; "
+            f"controller (estimator + law) per step: p50 {us['p50']:.1f} µs, p99 {us['p99']:.1f} µs, max {us['max']:.1f} µs; "
             f"p99 = {100 * tm['controller_p99_of_dt']:.2f} % of dt"
         )
     note = budget_line(metrics)
@@ -184,7 +184,7 @@ def markdown_table(all_metrics: list[dict]) -> str:
     lines.append(
         f"Tp / Tv: last time |δ1| > {_fmt_list(th['position'])} / |δ2| > {_fmt_list(th['velocity'])}; "
         "e_ss, ev_ss: |δ1|, |δ2| at the end; chattering: RMS of u minus its 20 ms moving average over the second half; "
-        "controller µs: per-step time of the compensator + law (! = p99 over simulation.controller_budget of dt)."
+        "controller µs: per-step time of the estimator + law (! = p99 over simulation.controller_budget of dt)."
     )
     tasks = [m for m in all_metrics if "task" in m]
     if tasks:

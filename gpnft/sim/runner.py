@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 from ..config import Scenario
 from ..controllers import Controller
 from ..controllers.registry import build
-from ..gp.compensator import make_compensator
+from ..gp.models import make_gp_model
 from ..plants.base import Plant
 from .loop import Rollout, simulate
 from .metrics import compute_metrics
@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 def make_controller(name: str, scenario: Scenario, model_path: str | Path | GPModel | None = None) -> Controller:
     """The controller ``name`` (gpnft/controllers/registry.py) with the scenario's parameters; a
     controller with a GP estimator needs a model: a file path or a loaded model (or ``gp.online``)."""
-    return build(name, scenario, model_path, make_gp=make_compensator)
+    return build(name, scenario, model_path, make_gp=make_gp_model)
 
 
 @dataclass

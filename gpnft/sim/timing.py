@@ -1,4 +1,4 @@
-"""Controller latency: per-step compute time (compensator + law) against the control period.
+"""Controller latency: per-step compute time (estimator + law) against the control period.
 
 The loop times ``controller.compute`` with ``time.perf_counter_ns`` (monotonic, ns), apart from
 MuJoCo's step, the sensor model and the recording; this module turns those times into the
