@@ -167,7 +167,7 @@ ARM7_CONTROLLERS = ["gp-nfttsm", "nfttsm", "pid", "oracle-nfttsm"]
 
 
 def arm7_checks(metrics: dict[str, dict], axes: list[str]) -> str:
-    """Issue 8's targets per joint: GP-NFTTSM Tp <= 2 s, |e(T)| <= 1e-3 rad, IAE below u_wGPR and PID,
+    """The 7-DoF arm's targets per joint (docs/your-own-robot.md): GP-NFTTSM Tp <= 2 s, |e(T)| <= 1e-3 rad, IAE below u_wGPR and PID,
     within 10 % of oracle-nfttsm's IAE; a Markdown table with the measured figures."""
     gp, wo, pid, orc = (metrics[c]["axes"] for c in ARM7_CONTROLLERS)
     lines = [
@@ -447,7 +447,7 @@ def deviations(results: dict[str, dict[str, dict]], scenarios: dict[str, Scenari
     return "\n".join(lines) + "\n"
 
 
-# --- readings of the paper and the effort-matched rendezvous (issue 29; docs/reproduction.md) ---------
+# --- readings of the paper and the effort-matched rendezvous (docs/reproduction.md) ---------
 
 
 def _axes_value(m: dict, a: str, col: str, horizon: float, floor: float) -> float:
