@@ -1,5 +1,5 @@
-"""Extending gpnft without editing it (issue 30): what is registered after import is seen by every
-consumer, and the configuration layer knows the built-in catalogue without a side-effect import.
+"""Extending gpnft without editing it: what is registered after import is seen by every consumer, and
+the configuration layer knows the built-in catalogue without a side-effect import.
 
 Real registrations and real runs (short horizons), no mocks; each test removes what it registered.
 """
@@ -20,7 +20,14 @@ from gpnft.config.schema import scenario_schema
 from gpnft.controllers import CONTROLLER_NAMES, registry
 from gpnft.controllers.estimators import NoEstimate
 from gpnft.controllers.registry import ALL_ESTIMATORS, ControllerSpec, EstimatorKind, register, register_estimator, unregister
-from gpnft.errors import ConfigError, GpnftError
+from gpnft.errors import ConfigError, DataError, GpnftError
+from gpnft.files import json_default, write_npz
+from gpnft.gp import methods as gp_methods
+from gpnft.gp.exact import GPModel, check_meta_compatible
+from gpnft.gp.features import FeatureWriter
+from gpnft.gp.io import load_npz
+from gpnft.gp.methods import GPModelProtocol
+from gpnft.gp.models import make_gp_model
 from gpnft.plants.scenario import load_scenario
 from tests.conftest import ROOT
 
@@ -167,3 +174,130 @@ def test_an_unknown_kind_lists_the_kinds_in_a_fresh_interpreter():
     )
     assert r.returncode == 0, r.stderr[-2000:]
     assert "field 'plant.kind': got 'nope', allowed: 'two_link_arm', 'cw_chaser', 'mjcf'" in r.stdout
+
+
+# ----------------------------------------------------------------------------- a GP method defined here
+
+
+class KernelRidge(GPModelProtocol):
+    """Kernel ridge regression of d on the trained GP's inputs, one output at a time, in the exact GP's
+    standardised units: f_j(x) = y_mean_j + y_std_j k_j(x, X) . alpha_j, alpha_j = (K_j + lam_j I)^-1 y_j,
+    with k_j the GP's squared-exponential kernel and lam_j = its noise + 1e-10 (the exact model's diagonal).
+    That is the GP's posterior mean, by another route (no Cholesky factor, no variance: var = 0)."""
+
+    method = "krr"
+    format = "test-krr/1"
+    instances: list[KernelRidge] = []
+
+    def __init__(self, X, alpha, x_mean, x_std, y_mean, y_std, constant, length_scale, meta):
+        self.X, self.alpha, self.x_mean, self.x_std, self.y_mean, self.y_std = X, alpha, x_mean, x_std, y_mean, y_std
+        self.constant, self.length_scale, self.meta = constant, length_scale, meta
+        self.calls = 0
+        KernelRidge.instances.append(self)
+
+    @classmethod
+    def from_gp(cls, gp: GPModel) -> KernelRidge:
+        Xn, Yn = gp.Xn, gp.Yn
+        c = np.array([o.constant for o in gp.outputs])
+        ls = np.stack([o.length_scale for o in gp.outputs])
+        alpha = np.zeros_like(Yn)
+        for j, o in enumerate(gp.outputs):
+            K = c[j] * np.exp(-0.5 * _sqdist(Xn / ls[j], Xn / ls[j]))
+            alpha[:, j] = np.linalg.solve(K + (o.noise + 1e-10) * np.eye(len(Xn)), Yn[:, j])
+        meta = {**gp.meta, "format": cls.format, "method": cls.method}
+        return cls(gp.X, alpha, gp.x_mean, gp.x_std, gp.y_mean, gp.y_std, c, ls, meta)
+
+    def predict(self, Xq, return_var=True):
+        Z, Xn = (np.atleast_2d(Xq) - self.x_mean) / self.x_std, (self.X - self.x_mean) / self.x_std
+        k = [c * np.exp(-0.5 * _sqdist(Z / ls, Xn / ls)) for c, ls in zip(self.constant, self.length_scale, strict=True)]
+        mean = np.stack([kj @ self.alpha[:, j] for j, kj in enumerate(k)], axis=1)
+        return mean * self.y_std + self.y_mean, np.zeros_like(mean)
+
+    def prepare(self, n):
+        self._writer = FeatureWriter(self.meta["features"], n, self.meta.get("phase_periods"))
+        self._feat = np.zeros(self._writer.size)
+
+    def predict_step(self, x, mean_out, var_out):
+        self.calls += 1
+        self._writer.write(x, self._feat)
+        mean_out[:] = self.predict(self._feat)[0][0]
+        var_out[:] = 0.0
+
+    def info(self):
+        return dict(self.meta)
+
+    def check_compatible(self, scenario, path):
+        check_meta_compatible(self.meta, scenario, path)
+
+    def save(self, path):
+        arrays = {k: getattr(self, k) for k in ("X", "alpha", "x_mean", "x_std", "y_mean", "y_std", "constant", "length_scale")}
+        return write_npz(path, **arrays, meta=np.array(json.dumps(self.meta, default=json_default)))
+
+    @classmethod
+    def load(cls, path):
+        ndim = {"X": 2, "alpha": 2, "x_mean": 1, "x_std": 1, "y_mean": 1, "y_std": 1, "constant": 1, "length_scale": 2}
+        a, meta = load_npz(path, ndim)
+        assert meta["format"] == cls.format
+        return cls(*(a[k] for k in ndim), meta)
+
+
+def _sqdist(A, B):
+    return np.sum(A * A, 1)[:, None] + np.sum(B * B, 1)[None, :] - 2.0 * A @ B.T
+
+
+@pytest.fixture
+def kernel_ridge():
+    """The method registered after import, as a user's module would: its name, fit, model class (format, save, load)."""
+    KernelRidge.instances.clear()
+    fit = lambda sc, model: KernelRidge.from_gp(model) if isinstance(model, GPModel) else model  # noqa: E731
+    gp_methods.register(gp_methods.GPMethod("krr", "kernel ridge regression, the GP's kernel (test only)", (), fit, KernelRidge))
+    yield KernelRidge.instances
+    gp_methods.unregister("krr")
+
+
+def test_a_later_gp_method_is_trained_saved_loaded_and_run(kernel_ridge, tmp_path):
+    assert list(gp_methods.GP_METHODS)[-1] == "krr" and gp_methods.for_format("test-krr/1").name == "krr"
+    assert gp_methods.annotate_schema(scenario_schema())["definitions"]["GPConfig"]["properties"]["method"]["enum"][-1] == "krr"
+    sc = load_scenario("arm", [SHORT, "gp.method=krr", "collect.rounds=2", "gp.fit_points=0"])
+    # Algorithm 1's second round runs gp-nfttsm on the registered method's model of the round-1 GP
+    ds = gpnft.collect(sc, samples=40)
+    assert ds.meta["rounds"] == ["nfttsm", "gp-nfttsm"] and len(kernel_ridge) == 1 and kernel_ridge[0].calls == sc.steps
+    gp = gpnft.train(ds, holdout=0.0)
+    krr = make_gp_model(sc, gp)  # gp.method: krr, fitted on the trained GP
+    assert isinstance(krr, KernelRidge)
+    # the closed form: the ridge normal equations (K + lam I) alpha = y hold, so y - f(X) = lam alpha (standardised) ...
+    lam = np.array([o.noise + 1e-10 for o in gp.outputs])
+    resid = (ds.Y - krr.predict(ds.X)[0]) / gp.y_std
+    np.testing.assert_allclose(resid, lam * krr.alpha, rtol=1e-6, atol=1e-9)
+    # ... and kernel ridge regression on the GP's kernel is the GP's posterior mean, away from the data too
+    Xq = ds.X[:5] + 0.05 * np.random.default_rng(0).standard_normal(ds.X[:5].shape) * gp.x_std
+    np.testing.assert_allclose(krr.predict(Xq)[0], gp.predict(Xq)[0], rtol=1e-6, atol=1e-9 * np.abs(gp.Y).max())
+    # its own file format through the API's save and load (the registry's saver and loader)
+    path = gpnft.save_model(krr, tmp_path / "krr.npz")
+    assert json.loads(str(np.load(path)["meta"]))["format"] == "test-krr/1"
+    back = gpnft.load_model(path)
+    assert isinstance(back, KernelRidge) and back is not krr
+    np.testing.assert_array_equal(back.predict(Xq)[0], krr.predict(Xq)[0])
+    # a run from the file: the law asks the loaded model at every step and records its mean
+    result = gpnft.run(sc, "gp-nfttsm", model=path)
+    assert result.rollout.ok and result.rollout.extras["gp"]["format"] == "test-krr/1"
+    used = kernel_ridge[-1]
+    assert used is not back and used.calls == sc.steps > 0
+    assert np.isfinite(result.rollout.mu).all() and np.abs(result.rollout.mu).max() > 0 and not result.rollout.var.any()
+
+
+def test_an_unregistered_gp_method_is_refused_by_name(tmp_path):
+    """After its registration is removed, the method's file and model are refused with one line naming the known ones."""
+    gp_methods.register(gp_methods.GPMethod("krr", "test only", (), lambda sc, m: m, KernelRidge))
+    meta = {"format": "test-krr/1", "features": ["q"], "axes": ["j1"]}
+    model = KernelRidge(*(np.ones((2, 1)),) * 2, *(np.ones(1),) * 5, np.ones((1, 1)), meta)
+    path = gpnft.save_model(model, tmp_path / "krr.npz")
+    gp_methods.unregister("krr")
+    with pytest.raises(GpnftError, match=r"save_model: not a gpnft GP model: KernelRidge"):
+        gpnft.save_model(model, tmp_path / "again.npz")
+    formats = "gpnft-gp/1, gpnft-gp-sparse/1, gpnft-gp-online/2"
+    expected = rf"not a gpnft model \(format 'test-krr/1'; expected format one of {formats}\)"
+    with pytest.raises(DataError, match=expected):
+        gpnft.load_model(path)
+    with pytest.raises(ConfigError, match=r"field 'gp.method': got 'krr', allowed: exact, sparse, online"):
+        load_scenario("arm", [SHORT, "gp.method=krr"])

@@ -91,7 +91,13 @@ GP_METHODS: Catalogue = Catalogue("GP methods")  # name -> GPMethod, in registra
 
 
 def register(method: GPMethod) -> GPMethod:
-    """Add a GP method (its module calls this at import); a name or format already taken is refused."""
+    """Add a GP method (its module calls this at import); a format another method has is refused.
+
+    A method from outside the package loads the built-ins first, so it comes after them (a built-in one
+    registers while they load: each of exact, sparse, online imports the one before it).
+    """
+    if not method.model.__module__.startswith("gpnft."):
+        GP_METHODS._load()
     taken = [m.name for m in GP_METHODS._items.values() if method.format == m.format and m.name != method.name]
     if taken:
         raise GpnftError(f"GP method '{method.name}': format {method.format!r} is already method '{taken[0]}''s")

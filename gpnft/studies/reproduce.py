@@ -167,8 +167,8 @@ ARM7_CONTROLLERS = ["gp-nfttsm", "nfttsm", "pid", "oracle-nfttsm"]
 
 
 def arm7_checks(metrics: dict[str, dict], axes: list[str]) -> str:
-    """The 7-DoF arm's targets per joint (docs/your-own-robot.md): GP-NFTTSM Tp <= 2 s, |e(T)| <= 1e-3 rad, IAE below u_wGPR and PID,
-    within 10 % of oracle-nfttsm's IAE; a Markdown table with the measured figures."""
+    """The 7-DoF arm's targets per joint (docs/your-own-robot.md): GP-NFTTSM Tp <= 2 s, |e(T)| <= 1e-3 rad,
+    IAE below u_wGPR and PID, within 10 % of oracle-nfttsm's IAE; a Markdown table with the measured figures."""
     gp, wo, pid, orc = (metrics[c]["axes"] for c in ARM7_CONTROLLERS)
     lines = [
         "| joint | Tp (s) | abs e(T) (rad) | IAE GP-NFTTSM | IAE u_wGPR | IAE PID | IAE oracle | GP / oracle | all met |",
