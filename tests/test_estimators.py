@@ -16,15 +16,17 @@ import numpy as np
 import pytest
 
 from gpnft.controllers.base import StepInput
-from gpnft.controllers.estimators import ESOEstimate, GPEstimate
+from gpnft.controllers.estimators import ESOEstimate, GPEstimate, StepGP
 
 DT = 1e-3
 N = 2
 INF = np.full(N, np.inf)
 
 
-class KnownMean:
-    """A stand-in GP whose mean is a given function of time (n,) and whose variance is 0.25."""
+class KnownMean(StepGP):
+    """A stand-in GP model (the per-step protocol) whose mean is a given function of time (n,) and whose variance is 0.25."""
+
+    method = "known-mean"
 
     def __init__(self, f):
         self.f = f
