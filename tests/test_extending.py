@@ -278,6 +278,8 @@ def test_a_later_gp_method_is_trained_saved_loaded_and_run(kernel_ridge, tmp_pat
     back = gpnft.load_model(path)
     assert isinstance(back, KernelRidge) and back is not krr
     np.testing.assert_array_equal(back.predict(Xq)[0], krr.predict(Xq)[0])
+    with pytest.raises(DataError, match=r"is a gpnft GP model, not a dataset"):  # its format is a model's, by the registry
+        gpnft.load_dataset(path)
     # a run from the file: the law asks the loaded model at every step and records its mean
     result = gpnft.run(sc, "gp-nfttsm", model=path)
     assert result.rollout.ok and result.rollout.extras["gp"]["format"] == "test-krr/1"

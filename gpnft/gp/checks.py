@@ -1,6 +1,6 @@
 """Checks on what a dataset or model file says about itself, before any number is used.
 
-A file's arrays are checked by :func:`gpnft.gp.exact.load_npz` (present, shapes, finite, sane
+A file's arrays are checked by :func:`gpnft.gp.io.load_npz` (present, shapes, finite, sane
 magnitudes); this module checks its JSON metadata (types, the input layout agreeing with the
 arrays) and a model's hyperparameters (the ranges training can produce, with a margin), so a
 corrupted or hand-edited file ends in one :class:`~gpnft.errors.DataError` line, not deep in numpy.

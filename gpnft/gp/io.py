@@ -95,8 +95,11 @@ def _check_kind(arrays: dict, path: Path, what: str) -> None:
             meta = None
     if not isinstance(meta, dict):
         return  # the generic checks below say what is wrong
+    from .methods import for_format
+
     key, value = FILE_KINDS[what]
-    is_model = str(meta.get("format", "")).startswith("gpnft-gp")  # exact, sparse or online
+    # a registered method's format, or one of gpnft's own (an earlier online GP's too)
+    is_model = str(meta.get("format", "")).startswith("gpnft-gp") or for_format(meta.get("format")) is not None
     if what == "dataset" and is_model:
         raise DataError(f"{path}: is a gpnft GP model, not a dataset (datasets come from gpnft collect)")
     if meta.get(key) != value:
