@@ -73,21 +73,31 @@ def check_meta(meta: dict, path: str, n_inputs: int, n_outputs: int) -> None:
     d = meta.get("gp_defaults")
     if d is None:
         return
+    G = gp_defaults()  # a key left out takes the gp section's default (valid by construction)
     ok = (
         isinstance(d, dict)
-        and isinstance(d.get("ard", False), bool)
+        and isinstance(d.get("ard", G["ard"]), bool)
         and _int_in(d.get("restarts", 0), 0, 100)
-        and _int_in(d.get("max_points", 1005), 2, MAX_GP_POINTS)
-        and _is_num(d.get("holdout", 0.2))
-        and 0 <= d.get("holdout", 0.2) < 0.9
-        and _is_num(d.get("noise_floor", 1e-6))
-        and 0 < d.get("noise_floor", 1e-6) <= 1
+        and _int_in(d.get("max_points", G["max_points"]), 2, MAX_GP_POINTS)
+        and _is_num(d.get("holdout", G["holdout"]))
+        and 0 <= d.get("holdout", G["holdout"]) < 0.9
+        and _is_num(d.get("noise_floor", G["noise_floor"]))
+        and 0 < d.get("noise_floor", G["noise_floor"]) <= 1
     )
     if not ok:
         raise DataError(
             f"{path}: metadata 'gp_defaults' must hold ard (true/false), restarts (0-100), "
             f"max_points (2-{MAX_GP_POINTS}), holdout [0, 0.9), noise_floor (0, 1]; got {short_repr(d)}"
         )
+
+
+def gp_defaults() -> dict[str, Any]:
+    """The scenario's ``gp`` section's field defaults (``config.GPConfig``, the one place they are written)."""
+    from dataclasses import MISSING, fields
+
+    from ..config import GPConfig
+
+    return {f.name: f.default for f in fields(GPConfig) if f.default is not MISSING}
 
 
 def _int_in(v: Any, lo: int, hi: int) -> bool:

@@ -15,19 +15,18 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from scipy.linalg import cho_solve, cholesky, solve_triangular
 from scipy.linalg.blas import dtrsv
 
-from ..config import GPConfig
 from ..controllers.base import StepInput
 from ..controllers.estimators import StepGP
 from ..errors import DataError, GpnftError
 from ..files import json_default, write_npz
-from .checks import check_hyperparameters, check_meta, short_repr
+from .checks import check_hyperparameters, check_meta, gp_defaults, short_repr
 from .dataset import Dataset
 from .features import FeatureWriter, feature_names
 from .io import FORMAT, SCALING_AND_KERNEL_NDIM, first_line, load_npz, scaling_and_kernel_arrays
@@ -36,7 +35,7 @@ from .methods import GPMethod, register
 from .multistart import StartResult, best_index, log_evidence, optimise_start, poor_fit_warning, start_points, summary
 
 SKLEARN_JITTER = 1e-10  # GaussianProcessRegressor's default alpha, added to the training diagonal
-GP_DEFAULTS = {f.name: f.default for f in fields(GPConfig)}  # the scenario's gp section's defaults (one place: GPConfig)
+GP_DEFAULTS = gp_defaults()  # the scenario's gp section's defaults (written once: config.GPConfig)
 
 
 @dataclass
