@@ -1,8 +1,11 @@
 """Every built-in family in one place: importing this module registers them all.
 
-- ``gpnft.controllers.registry``: the control laws, the estimators of d, the named controllers;
-- ``gpnft.gp.methods``: the GP methods (``gp.method``), registered by ``gpnft.gp.exact``, ``gpnft.gp.sparse`` and
-  ``gpnft.gp.online`` (in that order: each imports the one before);
+- ``gpnft.controllers``: the control laws with their parameter sections (nfttsm.py, eso_ntsm.py,
+  anftsm.py, pid.py), the estimators of d (estimators.py, oracle.py), the named controllers
+  (presets.py);
+- ``gpnft.gp.config``: the scenario's ``gp`` section; ``gpnft.gp.methods``: the GP methods (``gp.method``),
+  registered by ``gpnft.gp.exact``, ``gpnft.gp.sparse`` and ``gpnft.gp.online``, which the registry
+  imports when first read (in that order: each imports the one before);
 - ``gpnft.plants.kinds``: the plant kinds (``plant.kind``) and their config sections.
 
 Each family registers itself in the module that declares it; this module only imports them.
@@ -14,9 +17,13 @@ A family shipped later is one more line here.
 
 from __future__ import annotations
 
-from .controllers import registry as controllers
+from . import controllers  # its __init__ imports the laws, estimators and named pairs in the catalogue's order
+from .gp import config as gp_config
 from .gp import methods as gp_methods
-from .gp import online as _gp_online  # noqa: F401 - registers exact, sparse and online (it imports the other two)
 from .plants import kinds as plant_kinds
 
-FAMILIES = {"controllers": controllers, "gp methods": gp_methods, "plant kinds": plant_kinds}
+FAMILIES = {
+    "controllers": (controllers,),
+    "gp": (gp_config, gp_methods),
+    "plant kinds": (plant_kinds,),
+}

@@ -6,7 +6,9 @@ a YAML mapping and checks the rules that need no model, the plants layer the one
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import dataclasses
+from dataclasses import dataclass, field, make_dataclass
+from functools import cache
 from typing import Any, Literal
 
 from .checks import (
@@ -15,7 +17,6 @@ from .checks import (
     MASS_RANGE,
     MAX_ACTUATOR_LIMIT,
     MAX_DURATION,
-    MAX_GP_POINTS,
     MAX_PASSIVE,
     MAX_SAMPLES,
     MAX_SEED,
@@ -174,76 +175,6 @@ class SimulationConfig:
 
 
 @dataclass(frozen=True)
-class NFTTSMConfig:
-    """Parameters of the control law (25) (docs/theory.md#law-25)."""
-
-    alpha: float
-    beta: float
-    p: float
-    e: float
-    r: float
-    rho1: float
-    rho2: float
-    rho3: float
-    rho4: float
-    rho5: float
-    rho6: float
-    eps: float = field(metadata=_check(positive))
-    K_c: Vec = field(metadata=_check(nonneg))
-    k_var: float = field(default=0.0, metadata=_check(nonneg))
-    K_max: Vec = field(default_factory=lambda: [1.0e9], metadata=_check(positive))
-    D_bar: float = 0.0
-    theta: float = 0.5  # θ in (0, 1) of the fixed-time bound T_max (docs/theory.md#bound; gpnft/sim/bound.py)
-    psi: float = 0.5  # ψ in (0, 1) of the same bound
-
-
-@dataclass(frozen=True)
-class PIDConfig:
-    kp: Vec = field(metadata=_check(nonneg))
-    ki: Vec = field(metadata=_check(nonneg))
-    kd: Vec = field(metadata=_check(nonneg))
-
-
-@dataclass(frozen=True)
-class ESONTSMConfig:
-    """Baseline (41): NTSM surface with a third-order extended state observer."""
-
-    sigma: float = field(metadata=_check(positive))
-    gamma: float = field(metadata=_check(positive))
-    K1: Vec = field(metadata=_check(nonneg))
-    K2: Vec = field(metadata=_check(nonneg))
-    rho: float = field(metadata=_check(positive))
-    observer_bandwidth: float = field(metadata=_check(positive))
-    xi: float = field(default=0.0, metadata=_check(nonneg))
-    eps: float = field(default=0.01, metadata=_check(positive))
-    # reading of the switching factor (docs/theory.md#baseline-41): "derived" (σ/γ)|δ2|^(1-γ), the one
-    # that gives s' = -K1 s - K2 tanh(s/ρ); "printed" (γ/σ)|δ2|^(γ-1), as the damaged print reads
-    switching_factor: Literal["derived", "printed"] = "derived"
-
-
-@dataclass(frozen=True)
-class ANFTSMConfig:
-    """Baseline (42): adaptive non-singular fast terminal sliding mode."""
-
-    xi1: float
-    xi2: float
-    varsigma: float = field(metadata=_check(nonneg))
-    k1: float = field(metadata=_check(positive))
-    k2: float = field(metadata=_check(positive))
-    k: Vec = field(metadata=_check(nonneg))
-    lambda0: float = field(metadata=_check(nonneg))
-    lambda1: float = field(metadata=_check(nonneg))
-    lambda2: float = field(metadata=_check(nonneg))
-    boundary_layer: float = field(default=0.0, metadata=_check(nonneg))
-    eps: float = field(default=0.01, metadata=_check(positive))
-    # readings of the adaptive laws (docs/theory.md#baseline-42): the exponent of |δ2| in them, "xi2"
-    # (|δ2|^(ξ2-1), as printed) or "xi1" (|δ2|^(ξ1-1), the Lyapunov derivative's); and |q|, |q'|², "joint"
-    # (per joint) or "vector" (the Euclidean norms ‖q‖, ‖q'‖², the same for every joint)
-    adaptive_exponent: Literal["xi2", "xi1"] = "xi2"
-    norms: Literal["joint", "vector"] = "joint"
-
-
-@dataclass(frozen=True)
 class CombinationConfig:
     """A controller named by the config: a control law and an estimator of d (docs/controllers.md)."""
 
@@ -253,48 +184,119 @@ class CombinationConfig:
 
 
 @dataclass(frozen=True)
+class ControllerSection:
+    """A ``controllers.<name>`` section a control law or estimator declares in its own module
+    (:func:`controller_section`): its dataclass, and whether every scenario must have it."""
+
+    name: str
+    cls: type
+    required: bool = False
+
+
+# name -> ControllerSection, registered by the modules that read them (gpnft/controllers/*.py); its
+# first read imports the built-in families (gpnft/config/registries.py)
+CONTROLLER_SECTIONS: Catalogue = Catalogue("controller sections")
+
+
+def controller_section(name: str, *, required: bool = False):
+    """Class decorator: the dataclass is the scenario's ``controllers.<name>`` section.
+
+    Its fields (type hints, defaults, ``check`` metadata) are the section's schema; a method
+    ``check(self, source)`` (optional) runs the rules across its fields at load, raising
+    :class:`~gpnft.errors.ConfigError`. ``required``: every scenario must configure it.
+    """
+
+    def declare(cls: type) -> type:
+        CONTROLLER_SECTIONS.register(name, ControllerSection(name, cls, required))
+        return cls
+
+    return declare
+
+
 class ControllersConfig:
-    nfttsm: NFTTSMConfig
-    pid: PIDConfig
-    eso_ntsm: ESONTSMConfig | None = None
-    anftsm: ANFTSMConfig | None = None
-    combinations: dict[str, CombinationConfig] | None = None  # name -> {law, estimator} (gpnft/controllers/registry.py)
+    """``controllers``: one section per registered controller section, and ``combinations``.
+
+    The type a scenario's ``controllers`` mapping is built as is assembled from
+    :data:`CONTROLLER_SECTIONS` when asked (:meth:`assembled`): a frozen dataclass with a field per
+    section (the required ones first, the others default to None; in the order registered), then
+    ``combinations``. A section
+    registered later is in the next one assembled. This class itself is the name scenarios and
+    the JSON Schema refer to; its instances are of the assembled type.
+    """
+
+    @staticmethod
+    def assembled() -> type:
+        return _assembled_controllers(tuple(CONTROLLER_SECTIONS.values()))
+
+    @classmethod
+    def __get_pydantic_core_schema__(cls, source: Any, handler: Any) -> Any:
+        return handler.generate_schema(cls.assembled())
+
+    __config_type__ = assembled
 
 
-GP_FEATURES = ("qdd", "qd", "q", "t", "phase")
+@cache
+def _assembled_controllers(sections: tuple[ControllerSection, ...]) -> type:
+    ordered = [s for s in sections if s.required] + [s for s in sections if not s.required]
+    fields: list[tuple] = [
+        (s.name, s.cls) if s.required else (s.name, s.cls | None, field(default=None)) for s in ordered
+    ]
+    # name -> {law, estimator} (gpnft/controllers/registry.py)
+    fields.append(("combinations", dict[str, CombinationConfig] | None, field(default=None)))
+    cls = make_dataclass("ControllersConfig", fields, frozen=True, namespace={"__reduce__": _reduce_controllers})
+    cls.__module__ = __name__
+    cls.__doc__ = "The scenario's controller sections: " + ", ".join(s.name for s in ordered) + ", and combinations."
+    return cls
 
 
-@dataclass(frozen=True)
-class GPConfig:
-    """Offline GP: its inputs, kernel and the online variance schedule."""
+def _reduce_controllers(self):
+    return _rebuild_controllers, ({f.name: getattr(self, f.name) for f in dataclasses.fields(self)},)
 
-    features: list[str] = field(default_factory=lambda: ["qdd", "qd", "q"])
-    phase_periods: Vec | None = field(default=None, metadata={"per_axis": False, "check": positive})
-    ard: bool = False
-    # ML-II starts beyond the first (gpnft/gp/multistart.py); 2 chosen on the zoo of published arms (docs/gp-speed.md)
-    restarts: int = field(default=2, metadata=_check(within(0, 100, lo_open=False)))
-    max_points: int = field(default=1005, metadata=_check(within(2, MAX_GP_POINTS, lo_open=False)))
-    noise_floor: float = field(default=1e-6, metadata=_check(within(0.0, 1.0)))  # standardised units
-    variance_every: int = field(default=1, metadata=_check(within(1, 1_000_000_000, lo_open=False)))
-    holdout: float = 0.2
-    # speed and online learning (docs/gp-speed.md)
-    # hyperparameters on this many points; 0 = all
-    fit_points: int = field(default=300, metadata=_check(within(0, MAX_GP_POINTS, lo_open=False)))
-    method: str = "sparse"  # per-step predictor of gp-nfttsm: a name in gpnft/gp/methods.py (exact, sparse, online)
-    # M, inducing points per output (sparse, online)
-    size: int = field(default=100, metadata=_check(within(1, MAX_GP_POINTS, lo_open=False)))
-    online: bool = False  # learn from each step's label d_k during the run
-    forgetting: float = 0.999  # per step, in (0, 1]: weights relax towards the prior by this factor
-    # random Fourier features of the online residual
-    budget: int = field(default=64, metadata=_check(within(1, 4096, lo_open=False)))
-    # the online part's prior std and label noise, counted per output in gp.online_units of d: "output" = the
-    # offline model's std of d_j (its y_std; a cold start: the labels' running RMS), "physical" = 1 (rad/s^2, m/s^2)
-    online_signal_std: float = field(default=1.0, metadata=_check(positive))
-    online_noise_std: float = field(default=1.0e-2, metadata=_check(positive))
-    online_units: Literal["output", "physical"] = "output"
-    online_length_scale: float | None = field(default=None, metadata=_check(positive))  # standardised; None: model's
-    cold_length_scale: Vec | None = field(default=None, metadata={"per_axis": False, "check": positive})  # SI units
-    seed: int = field(default=0, metadata=_check(within(0, MAX_SEED, lo_open=False)))  # random Fourier features
+
+def _rebuild_controllers(values: dict):
+    """Unpickling: the same values in the type assembled here (the built-in sections are registered in every process)."""
+    return ControllersConfig.assembled()(**values)
+
+
+# scenario field -> the section class a higher layer declares for it (``gp``: gpnft/gp/config.py); its
+# first read imports the built-in families (gpnft/config/registries.py)
+SCENARIO_SECTIONS: Catalogue = Catalogue("scenario sections")
+
+
+def scenario_section(slot: str):
+    """Class decorator: the dataclass is the scenario's ``<slot>`` section (a field of :class:`Scenario`
+    typed by a :class:`RegisteredSection`). A method ``check(self, source)`` runs its cross-field rules."""
+
+    def declare(cls: type) -> type:
+        SCENARIO_SECTIONS.register(slot, cls)
+        return cls
+
+    return declare
+
+
+class RegisteredSection:
+    """A scenario field whose section class is declared by the layer that reads it (:func:`scenario_section`):
+    values are built as, and the JSON Schema shows, the class registered for :attr:`slot`."""
+
+    slot = ""
+
+    @classmethod
+    def __config_type__(cls) -> type:
+        return SCENARIO_SECTIONS[cls.slot]
+
+    @classmethod
+    def __get_pydantic_core_schema__(cls, source: Any, handler: Any) -> Any:
+        return handler.generate_schema(cls.__config_type__())
+
+    @classmethod
+    def default(cls) -> Any:
+        return cls.__config_type__()()
+
+
+class GPSection(RegisteredSection):
+    """``gp``: the GP's inputs, training and per-step method (declared in gpnft/gp/config.py)."""
+
+    slot = "gp"
 
 
 @dataclass(frozen=True)
@@ -386,7 +388,7 @@ class Scenario:
     reference: list[str] | TaskReference  # per-axis formulas of t, or a task-space path
     controllers: ControllersConfig
     metrics: MetricsConfig
-    gp: GPConfig = field(default_factory=GPConfig)
+    gp: GPSection = field(default_factory=GPSection.default)
     collect: CollectConfig = field(default_factory=CollectConfig)
     sensors: SensorsConfig = field(default_factory=SensorsConfig)
     montecarlo: MonteCarloConfig = field(default_factory=MonteCarloConfig)

@@ -44,7 +44,8 @@ def short_repr(v: Any) -> str:
 
 def check_meta(meta: dict, path: str, n_inputs: int, n_outputs: int) -> None:
     """The metadata a dataset and a model share: scenario, axes, input layout, training defaults."""
-    from ..config import GP_FEATURES, MAX_GP_POINTS
+    from ..config import MAX_GP_POINTS
+    from .config import GP_FEATURES
     from .features import feature_names
 
     if not isinstance(meta.get("scenario"), str):
@@ -92,10 +93,10 @@ def check_meta(meta: dict, path: str, n_inputs: int, n_outputs: int) -> None:
 
 
 def gp_defaults() -> dict[str, Any]:
-    """The scenario's ``gp`` section's field defaults (``config.GPConfig``, the one place they are written)."""
+    """The scenario's ``gp`` section's field defaults (``gpnft.gp.config.GPConfig``, the one place they are written)."""
     from dataclasses import MISSING, fields
 
-    from ..config import GPConfig
+    from .config import GPConfig
 
     return {f.name: f.default for f in fields(GPConfig) if f.default is not MISSING}
 

@@ -35,7 +35,7 @@ from .methods import GPMethod, register
 from .multistart import StartResult, best_index, log_evidence, optimise_start, poor_fit_warning, start_points, summary
 
 SKLEARN_JITTER = 1e-10  # GaussianProcessRegressor's default alpha, added to the training diagonal
-GP_DEFAULTS = gp_defaults()  # the scenario's gp section's defaults (written once: config.GPConfig)
+GP_DEFAULTS = gp_defaults()  # the scenario's gp section's defaults (written once: gpnft.gp.config.GPConfig)
 
 
 @dataclass

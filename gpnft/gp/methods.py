@@ -8,13 +8,14 @@ own) and its model class, which satisfies :class:`GPModelProtocol` and so brings
 loader), ``gpnft.save_model`` (a model's class to its method's saver), the run's model
 (gpnft/gp/models.py), data collection's GP rounds, ``gpnft schema`` (the ``gp.method`` enum), the
 config check of ``gp.method`` (:func:`check_method`) and the table in docs/gp-speed.md
-(tests/test_gp_methods.py) all read :data:`GP_METHODS` when asked. Its first read loads the
-built-in methods (gpnft/catalogue.py, through ``config.registries.Catalogue``), so the order is
-exact, sparse, online, then any method registered later.
+(tests/test_gp_methods.py) all read :data:`GP_METHODS` when asked. Its first read imports the
+built-in methods' modules (:data:`BUILTIN_METHODS`), so the order is exact, sparse, online, then any
+method registered later.
 """
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -87,7 +88,22 @@ class GPMethod:
         return model.save(path)
 
 
-GP_METHODS: Catalogue = Catalogue("GP methods")  # name -> GPMethod, in registration order
+BUILTIN_METHODS = "gpnft.gp.online"  # imports gpnft.gp.sparse, which imports gpnft.gp.exact: each registers at its end
+
+
+class _Methods(Catalogue):
+    """The GP-method registry: its first read imports the built-in methods' modules (:data:`BUILTIN_METHODS`).
+
+    They are loaded here, in this layer, not by gpnft/catalogue.py: a method's module imports this one,
+    and loading them while the catalogue is being imported would meet this module half-initialised.
+    """
+
+    def _load(self) -> dict[str, Any]:
+        importlib.import_module(BUILTIN_METHODS)
+        return self._items
+
+
+GP_METHODS: Catalogue = _Methods("GP methods")  # name -> GPMethod, in registration order
 
 
 def register(method: GPMethod) -> GPMethod:
