@@ -3,9 +3,11 @@
 - ``gpnft.controllers``: the control laws with their parameter sections (nfttsm.py, eso_ntsm.py,
   anftsm.py, pid.py), the estimators of d (estimators.py, oracle.py), the named controllers
   (presets.py);
-- ``gpnft.gp.config``: the scenario's ``gp`` section; ``gpnft.gp.methods``: the GP methods (``gp.method``), whose check of
-  ``gp.method`` joins the scenario loader's checks here (``config.load_checks.SCENARIO_CHECKS``: plants and gp
-  are peers, neither imports the other);
+- ``gpnft.gp.config``: the scenario's ``gp`` section; ``gpnft.gp.methods``: the GP methods (``gp.method``),
+  registered by ``gpnft.gp.exact``, ``gpnft.gp.sparse`` and ``gpnft.gp.online``, which the registry
+  imports when first read (in that order: each imports the one before); the check of ``gp.method``
+  joins the scenario loader's checks here (``config.load_checks.SCENARIO_CHECKS``: plants and gp are
+  peers, neither imports the other);
 - ``gpnft.plants.kinds``: the plant kinds (``plant.kind``) and their config sections.
 
 Each family registers itself in the module that declares it; this module only imports them.
