@@ -76,7 +76,9 @@ class Catalogue(MutableMapping):
     """A registry (name -> declaration) whose first read imports the built-in families (:func:`load_builtins`).
 
     ``register(name, value)`` adds without loading; reading, iterating, ``in``, ``len`` and
-    ``del`` see the built-ins and everything registered since.
+    ``del`` see the built-ins and everything registered since. Looking up a name already registered
+    does not load (so a family that checks what it names while it is being imported, e.g. a named
+    controller naming its law, never starts the catalogue's import half-way through another's).
     """
 
     def __init__(self, what: str):
@@ -91,6 +93,8 @@ class Catalogue(MutableMapping):
         self._items[name] = value
 
     def __getitem__(self, name: str) -> Any:
+        if name in self._items:  # registered already: no load (a family registering during the import of another)
+            return self._items[name]
         return self._load()[name]
 
     def __setitem__(self, name: str, value: Any) -> None:
@@ -106,7 +110,7 @@ class Catalogue(MutableMapping):
         return len(self._load())
 
     def __contains__(self, name: object) -> bool:
-        return name in self._load()
+        return name in self._items or name in self._load()
 
     def __repr__(self) -> str:
         return f"<{self.what}: {', '.join(self._load())}>"
