@@ -11,6 +11,7 @@ import importlib.util
 import json
 import subprocess
 import sys
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import mujoco
@@ -21,10 +22,13 @@ from rerun.chunk import RrdReader
 
 import gpnft
 from gpnft.config import PLANT_SECTIONS, read_raw
+from gpnft.config.checks import check as config_check
+from gpnft.config.checks import within
 from gpnft.config.scenarios import resolve
 from gpnft.config.schema import scenario_schema
 from gpnft.controllers import CONTROLLER_NAMES, registry
-from gpnft.controllers.estimators import NoEstimate
+from gpnft.controllers.base import StepInput
+from gpnft.controllers.estimators import NoEstimate, StepGP
 from gpnft.controllers.registry import ALL_ESTIMATORS, ControllerSpec, EstimatorKind, register, register_estimator, unregister
 from gpnft.errors import ConfigError, DataError, GpnftError
 from gpnft.files import json_default, write_npz
@@ -635,3 +639,86 @@ def test_an_unregistered_gp_method_is_refused_by_name(tmp_path):
         gpnft.load_model(path)
     with pytest.raises(ConfigError, match=r"field 'gp.method': got 'krr', allowed: exact, sparse, online"):
         load_scenario("arm", [SHORT, "gp.method=krr"])
+
+
+# ----------------------------------------------------------------------------- a GP method with its own section
+
+
+@dataclass(frozen=True)
+class ShrinkSection:
+    """gp.shrunk: the factor the exact GP's mean of d is multiplied by (a shrinkage estimator)."""
+
+    factor: float = field(default=1.0, metadata=config_check(within(0.0, 1.0)))
+
+
+class ShrunkGP(StepGP):
+    """The exact GP's per-step prediction with its mean times gp.shrunk.factor (variance unchanged)."""
+
+    method = "shrunk"
+    format = "test-shrunk/1"
+    calls = 0
+
+    def __init__(self, inner, factor: float):
+        self.inner, self.factor, self.meta = inner, factor, inner.meta
+
+    def prepare(self, n):
+        self.inner.prepare(n)
+
+    def predict_step(self, x, mean_out, var_out):
+        ShrunkGP.calls += 1
+        self.inner.predict_step(x, mean_out, var_out)
+        mean_out *= self.factor
+
+
+@pytest.fixture
+def shrunk_method():
+    def fit(sc, model):
+        return ShrunkGP(gp_methods.GP_METHODS["exact"].fit(sc, model), (sc.gp.shrunk or ShrinkSection()).factor)
+
+    gp_methods.register(gp_methods.GPMethod("shrunk", "exact GP, mean shrunk", (), fit, ShrunkGP, section=ShrinkSection))
+    ShrunkGP.calls = 0
+    yield
+    gp_methods.unregister("shrunk")
+
+
+def test_a_gp_method_with_its_own_section(shrunk_method, tmp_path):
+    sc = load_scenario("arm", [SHORT, "gp.method=shrunk", "gp.shrunk.factor=0.5"])
+    assert isinstance(sc.gp.shrunk, ShrinkSection) and sc.gp.shrunk.factor == 0.5
+    assert load_scenario("arm", [SHORT]).gp.shrunk is None  # optional: another method's scenario does not name it
+    with pytest.raises(ConfigError, match=r"field 'gp.shrunk.factor': must be in \(0, 1\], got 2.0$"):
+        load_scenario("arm", [SHORT, "gp.method=shrunk", "gp.shrunk.factor=2"])
+    defs = scenario_schema()["definitions"]
+    assert "shrunk" in defs["GPConfig"]["properties"]
+    assert defs["ShrinkSection"]["properties"]["factor"]["anyOf"][0]["maximum"] == 1
+    # per step: exactly half of the exact GP's mean, the same variance, at the same input
+    ds = gpnft.collect(load_scenario("arm", [SHORT]), samples=30)
+    gp = gpnft.train(ds, holdout=0.0)
+    exact_sc = dataclasses.replace(sc, gp=dataclasses.replace(sc.gp, method="exact"))
+    shrunk, exact = make_gp_model(sc, gp), make_gp_model(exact_sc, gp)
+    assert isinstance(shrunk, ShrunkGP) and not isinstance(exact, ShrunkGP)
+    x = StepInput(2)
+    x.data[:] = np.random.default_rng(3).normal(size=x.data.shape)
+    means, variances = np.zeros((2, 2)), np.zeros((2, 2))
+    for model, m, v in zip((shrunk, exact), means, variances, strict=True):
+        model.prepare(2)
+        model.predict_step(x, m, v)
+    np.testing.assert_array_equal(means[0], 0.5 * means[1])
+    np.testing.assert_array_equal(variances[0], variances[1])
+    assert np.abs(means[1]).min() > 0
+    ShrunkGP.calls = 0
+    assert gpnft.run(sc, "gp-nfttsm", gp).rollout.ok and ShrunkGP.calls == sc.steps  # the run asks it every step
+
+
+def test_a_gp_method_section_may_not_shadow_a_gp_field():
+    with pytest.raises(GpnftError, match=r"^GP method 'holdout': its section would be gp.holdout, a field of the gp section$"):
+        gp_methods.register(gp_methods.GPMethod("holdout", "clash", (), lambda sc, m: m, ShrunkGP, section=ShrinkSection))
+    assert "holdout" not in gp_methods.GP_METHODS
+
+
+def test_the_gp_method_section_goes_when_its_method_goes(shrunk_method):
+    gp_methods.unregister("shrunk")
+    try:
+        with pytest.raises(ConfigError, match=r"field 'gp.shrunk': unknown field"):
+            load_scenario("arm", [SHORT, "gp.shrunk.factor=0.5"])
+    finally:
+        gp_methods.register(gp_methods.GPMethod("shrunk", "again", (), lambda sc, m: m, ShrunkGP, section=ShrinkSection))

@@ -16,9 +16,15 @@ INTERNAL_FIELDS = ("source", "raw", "lineage")  # set by the loader, never read 
 
 def resolved(tp: Any) -> Any:
     """The type a value is built as: ``tp``, or the type a registry assembles for it now (a class with
-    ``__config_type__``, e.g. ``ControllersConfig`` from the registered controller sections)."""
-    assemble = getattr(tp, "__config_type__", None) if isinstance(tp, type) else None
-    return assemble() if assemble is not None else tp
+    ``__config_type__``, e.g. ``ControllersConfig`` from the registered controller sections, the ``gp``
+    slot's class with the sections of the registered GP methods), followed until it names itself."""
+    while isinstance(tp, type):
+        assemble = getattr(tp, "__config_type__", None)
+        nxt = assemble() if assemble is not None else tp
+        if nxt is tp:
+            break
+        tp = nxt
+    return tp
 
 
 def _type_name(tp: Any) -> str:

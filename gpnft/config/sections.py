@@ -24,7 +24,7 @@ from .checks import (
     within,
 )
 from .checks import check as _check
-from .convert import build
+from .convert import build, resolved
 from .formula import Formula
 from .registries import Catalogue
 
@@ -201,11 +201,11 @@ class RegisteredSection:
 
     @classmethod
     def __get_pydantic_core_schema__(cls, source: Any, handler: Any) -> Any:
-        return handler.generate_schema(cls.__config_type__())
+        return handler.generate_schema(resolved(cls))
 
     @classmethod
     def default(cls) -> Any:
-        return cls.__config_type__()()
+        return resolved(cls)()
 
 
 class GPSection(RegisteredSection):

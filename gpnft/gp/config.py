@@ -4,7 +4,9 @@ of the scenario with :func:`gpnft.config.scenario_section`)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import dataclasses
+from dataclasses import dataclass, field, make_dataclass
+from functools import cache
 from typing import Literal
 
 from ..config.checks import MAX_GP_POINTS, MAX_SEED, positive, within
@@ -62,3 +64,39 @@ class GPConfig:
             raise ConfigError(source, "gp.holdout", "must be in [0, 0.9)")
         if not 0.0 < self.forgetting <= 1.0:
             raise ConfigError(source, "gp.forgetting", "must be in (0, 1]")
+        for name in method_sections():
+            check = getattr(getattr(self, name), "check", None)
+            if check is not None:
+                check(source)
+
+    @classmethod
+    def __config_type__(cls) -> type:
+        """The ``gp`` section as read now: this class, plus ``gp.<method>`` for each registered GP method
+        that declares a section of its own (:attr:`gpnft.gp.methods.GPMethod.section`)."""
+        sections = method_sections()
+        return _with_method_sections(tuple(sections.items())) if sections else GPConfig
+
+
+def method_sections() -> dict[str, type]:
+    """GP method name -> its own section class, for the registered methods that declare one."""
+    from .methods import GP_METHODS
+
+    return {m.name: m.section for m in GP_METHODS.values() if m.section is not None}
+
+
+@cache
+def _with_method_sections(sections: tuple[tuple[str, type], ...]) -> type:
+    fields = [(name, cls | None, field(default=None)) for name, cls in sections]
+    cls = make_dataclass("GPConfig", fields, bases=(GPConfig,), frozen=True, namespace={"__reduce__": _reduce})
+    cls.__module__ = __name__
+    cls.__doc__ = GPConfig.__doc__ + " With the sections of GP methods: " + ", ".join(n for n, _ in sections) + "."
+    return cls
+
+
+def _reduce(self):
+    return _rebuild, ({f.name: getattr(self, f.name) for f in dataclasses.fields(self)},)
+
+
+def _rebuild(values: dict):
+    """Unpickling: the same values in the ``gp`` type assembled in this process."""
+    return GPConfig.__config_type__()(**values)

@@ -15,6 +15,7 @@ method registered later.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -66,6 +67,8 @@ class GPMethod:
     exact GPModel of ``gpnft train``, a model of this method, or None). ``model``: the class of the
     method's own model (its ``format``, ``save`` and ``load``). ``resumes``: a model of this method
     given to a run continues as itself whatever ``gp.method`` says (the online GP's learnt state).
+    ``section``: a frozen dataclass of the method's own parameters, read as ``gp.<name>`` (optional in a
+    scenario, None when absent; its ``check(source)`` runs with the gp section's rules), in the schema too.
     """
 
     name: str
@@ -76,6 +79,7 @@ class GPMethod:
     needs_model: bool = True
     offline: str | None = None  # the method data collection's GP rounds use instead (None: this one)
     resumes: bool = False
+    section: type | None = None  # its own parameters, a frozen dataclass read as gp.<name> (None: none)
 
     @property
     def format(self) -> str:
@@ -114,6 +118,11 @@ def register(method: GPMethod) -> GPMethod:
     """
     if not method.model.__module__.startswith("gpnft."):
         GP_METHODS._load()
+    if method.section is not None:
+        from .config import GPConfig
+
+        if method.name in {f.name for f in dataclasses.fields(GPConfig)}:
+            raise GpnftError(f"GP method '{method.name}': its section would be gp.{method.name}, a field of the gp section")
     taken = [m.name for m in GP_METHODS._items.values() if method.format == m.format and m.name != method.name]
     if taken:
         raise GpnftError(f"GP method '{method.name}': format {method.format!r} is already method '{taken[0]}''s")
