@@ -77,11 +77,12 @@ class GPConfig:
         return _with_method_sections(tuple(sections.items())) if sections else GPConfig
 
 
+METHOD_SECTIONS: dict[str, type] = {}  # GP method name -> its own section class (written by gp.methods.register)
+
+
 def method_sections() -> dict[str, type]:
     """GP method name -> its own section class, for the registered methods that declare one."""
-    from .methods import GP_METHODS
-
-    return {m.name: m.section for m in GP_METHODS.values() if m.section is not None}
+    return METHOD_SECTIONS
 
 
 @cache

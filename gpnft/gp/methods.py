@@ -26,6 +26,7 @@ from ..config import Scenario
 from ..config.registries import Catalogue
 from ..controllers.estimators import StepGP
 from ..errors import ConfigError, GpnftError
+from .config import METHOD_SECTIONS, GPConfig
 
 
 class GPModelProtocol(StepGP, Protocol):
@@ -118,20 +119,21 @@ def register(method: GPMethod) -> GPMethod:
     """
     if not method.model.__module__.startswith("gpnft."):
         GP_METHODS._load()
-    if method.section is not None:
-        from .config import GPConfig
-
-        if method.name in {f.name for f in dataclasses.fields(GPConfig)}:
-            raise GpnftError(f"GP method '{method.name}': its section would be gp.{method.name}, a field of the gp section")
+    if method.section is not None and method.name in {f.name for f in dataclasses.fields(GPConfig)}:
+        raise GpnftError(f"GP method '{method.name}': its section would be gp.{method.name}, a field of the gp section")
     taken = [m.name for m in GP_METHODS._items.values() if method.format == m.format and m.name != method.name]
     if taken:
         raise GpnftError(f"GP method '{method.name}': format {method.format!r} is already method '{taken[0]}''s")
     GP_METHODS.register(method.name, method)
+    METHOD_SECTIONS.pop(method.name, None)
+    if method.section is not None:
+        METHOD_SECTIONS[method.name] = method.section
     return method
 
 
 def unregister(name: str) -> None:
     del GP_METHODS[name]
+    METHOD_SECTIONS.pop(name, None)
 
 
 def for_format(fmt: Any) -> GPMethod | None:
