@@ -86,16 +86,21 @@ def _rows(args) -> dict:
     if timed_loop:
         rows["nfttsm loop, controller not timed"] = lambda: loop(sc, make_controller("nfttsm", sc), time_controller=False)
     if args.model:
+        import gpnft
         from gpnft.controllers import NFTTSM
 
+        sys.path.insert(0, str(Path(gpnft.__file__).resolve().parents[1]))  # the checkout's own tests/
         try:
             from gpnft.gp.exact import load_gp
-
-            sys.path.insert(0, str(ROOT))
+        except ImportError:
+            from gpnft.gp.model import load_gp  # an older checkout
+        try:
             from tests.sklearn_reference import SklearnStepGP
         except ImportError:
-            from gpnft.gp.model import SklearnCompensator as SklearnStepGP  # an older checkout
-            from gpnft.gp.model import load_gp
+            try:
+                from tests.sklearn_reference import SklearnCompensator as SklearnStepGP  # before the rename
+            except ImportError:
+                from gpnft.gp.model import SklearnCompensator as SklearnStepGP  # an older checkout
 
         var1 = with_gp(sc, variance_every=1)
         exact = with_gp(var1, method="exact", online=False)
@@ -116,9 +121,7 @@ def _rows(args) -> dict:
             sc, make_controller("gp-nfttsm", sc, args.model)
         )
         gp = load_gp(args.model)
-        rows[NAIVE] = lambda: loop(
-            sc, NFTTSM(sc.controllers.nfttsm, estimator=SklearnStepGP(gp), name="naive"), args.naive_steps
-        )
+        rows[NAIVE] = lambda: loop(sc, NFTTSM(sc.controllers.nfttsm, SklearnStepGP(gp), name="naive"), args.naive_steps)
     rows["_info"] = lambda: (f"{sc.name}: n = {sc.n}, dt = {sc.simulation.dt} s", sc.simulation.dt)
     return rows
 
