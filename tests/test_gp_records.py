@@ -1,0 +1,118 @@
+"""What the GP models report and write: info(), the online series, the files' metadata, and the
+refusals of a file that is not a model, each checked whole (the recording, ``describe`` and a later
+``load`` read these keys)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from gpnft.controllers import StepInput
+from gpnft.errors import DataError
+from gpnft.gp.online import ONLINE_FORMAT, OnlineGP, load_online, save_online
+from gpnft.gp.sparse import SPARSE_FORMAT, SparseGP, load_sparse, save_sparse
+
+LAYOUT = (["qdd", "qd", "q", "t"], ["j1", "j2"], None)
+
+
+@pytest.fixture(scope="module")
+def exact():
+    """An exact GP on a smooth 2-output function of 7 inputs (seeded, 60 points)."""
+    from gpnft.gp.exact import train_gp
+
+    rng = np.random.default_rng(3)
+    X = rng.uniform(-1.0, 1.0, (60, 7))
+    Y = np.stack([np.sin(2 * X[:, 0]) + X[:, 4], np.cos(X[:, 1]) + 0.3 * X[:, 5]], axis=1)
+    meta = {"axes": ["j1", "j2"], "features": ["qdd", "qd", "q", "t"], "feature_names": [f"x{i}" for i in range(7)]}
+    return train_gp(X, Y, meta, ard=True, holdout=0.0, noise_floor=1e-4, seed=0, log=lambda *_: None)
+
+
+def _feed(gp: OnlineGP, K: int, seed: int = 4) -> None:
+    rng = np.random.default_rng(seed)
+    gp.prepare(2)
+    for k in range(K):
+        x = StepInput(2)
+        x.qdd_last[:], x.qd[:], x.q[:], x.t = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), 0.01 * k
+        gp.predict_step(x, np.zeros(2), np.zeros(2))
+        x.H0[:] = [[2.0, 0.3], [0.3, 1.0]]
+        gp.after_step(x, rng.normal(size=2))
+
+
+def test_online_info_and_file_metadata_name_every_setting(exact, tmp_path):
+    prior = SparseGP.from_exact(exact, 10)
+    gp = OnlineGP(prior, *LAYOUT, budget=6, forgetting=0.99, signal_std=0.7, noise_std=0.05, seed=3, capacity=5)
+    base = {"method": "online", "features": ["qdd", "qd", "q", "t"], "axes": ["j1", "j2"], "phase_periods": None,
+            "prior": "offline sparse model", "scenario": None}  # fmt: skip
+    settings = {"forgetting": 0.99, "signal_std": 0.7, "noise_std": 0.05, "units": "output", "seed": 3}
+    assert gp.info() == {**base, "inducing_points": 10, "fourier_features": 6, **settings,
+                         "unit": [float(v) for v in prior.y_std], "labels_used": 0}  # fmt: skip
+    _feed(gp, 4)
+    assert gp.info()["labels_used"] == 3  # a label per step after the first
+    path = save_online(gp, tmp_path / "o.npz")
+    with np.load(path) as f:
+        meta = json.loads(str(f["meta"]))
+    assert {k: v for k, v in meta.items() if k != "prior_meta"} == {
+        **base,
+        "format": ONLINE_FORMAT,
+        "budget": 6,
+        **settings,
+        "labels_used": 3,
+    }
+    assert meta["prior_meta"]["axes"] == ["j1", "j2"]
+    cold = OnlineGP(None, *LAYOUT, budget=4, signal_std=0.5, noise_std=0.1)
+    assert cold.info()["inducing_points"] == 0 and cold.info()["prior"] == "none (cold start)"
+    assert "scenario" not in cold.info() and cold.info()["fourier_features"] == 4
+    with np.load(save_online(cold, tmp_path / "c.npz")) as f:
+        assert json.loads(str(f["meta"]))["prior_meta"] is None
+    assert load_online(tmp_path / "c.npz").prior is None
+
+
+def test_online_series_holds_size_labels_and_time_per_step_then_nan(exact):
+    gp = OnlineGP(SparseGP.from_exact(exact, 8), *LAYOUT, budget=5, signal_std=0.7, noise_std=0.05, capacity=3)
+    _feed(gp, 4)
+    s = gp.series(6)
+    assert list(s) == ["/gp/online/size", "/gp/online/update_us"]
+    names, size = s["/gp/online/size"]
+    assert names == ["features", "labels"] and size.shape == (6, 2)
+    np.testing.assert_array_equal(size[:3], [[5, 0], [5, 1], [5, 2]])  # labels before each step's update
+    assert np.isnan(size[3:]).all()  # beyond the capacity
+    names, us = s["/gp/online/update_us"]
+    assert names == ["update"] and us.shape == (6, 1)
+    assert np.all(us[:3] >= 0) and np.isnan(us[3:]).all()
+    assert gp.series(2)["/gp/online/size"][1].shape == (2, 2)
+
+
+def test_adopting_keeps_the_calibration_an_unprepared_model_has(exact):
+    gp = OnlineGP(SparseGP.from_exact(exact, 8), *LAYOUT, budget=5, signal_std=0.7, noise_std=0.05)
+    gp.calibration0 = np.array([0.25, 0.5])
+    gp.adopt_posterior()  # never prepared: nothing learnt, the calibration and unit stay
+    np.testing.assert_array_equal(gp.calibration0, [0.25, 0.5])
+    _feed(gp, 5)
+    innov2, unit = gp._innov2.copy(), gp.current_unit.copy()
+    assert np.all(innov2 > 0)
+    gp.adopt_posterior()
+    np.testing.assert_array_equal(gp.calibration0, innov2)
+    assert gp.calibration0 is not gp._innov2
+    np.testing.assert_array_equal(gp.unit, unit)
+
+
+def test_sparse_info_and_file(exact, tmp_path):
+    sp = SparseGP.from_exact(exact, 9)
+    info = sp.info()
+    assert info["inducing_points"] == [9, 9] and info["axes"] == ["j1", "j2"]
+    assert info["outputs"] == [
+        {"axis": a, "constant": o.constant, "length_scale": o.length_scale.tolist(), "noise": o.noise}
+        for a, o in zip(["j1", "j2"], sp.outputs, strict=True)
+    ]
+    sp.meta["trained_on"] = np.int64(60)  # NumPy values in the metadata are written as JSON numbers
+    sp.meta["window"] = np.array([0.5, 1.5])
+    back = load_sparse(save_sparse(sp, tmp_path / "s.npz"))
+    assert back.meta["trained_on"] == 60 and back.meta["window"] == [0.5, 1.5] and back.meta["format"] == SPARSE_FORMAT
+    a = dict(np.load(tmp_path / "s.npz"))
+    a["meta"] = np.array(json.dumps({"format": "gpnft-gp-exact/3", "axes": ["j1", "j2"]}))
+    np.savez(tmp_path / "e.npz", **a)
+    with pytest.raises(DataError) as exc:
+        load_sparse(tmp_path / "e.npz")
+    assert str(exc.value) == (
+        f"{tmp_path / 'e.npz'}: not a gpnft sparse GP model (format 'gpnft-gp-exact/3', expected '{SPARSE_FORMAT}')"
+    )

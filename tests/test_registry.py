@@ -1,0 +1,112 @@
+"""The controller registry's tables: the docs table, the schema's names, the refusals, one line each."""
+
+from pathlib import Path
+
+import pytest
+
+from gpnft.config.schema import scenario_schema
+from gpnft.controllers import registry
+from gpnft.controllers.oracle import OneStepLateTruth, TimeDelayEstimate
+from gpnft.controllers.registry import (
+    CONTROLLERS,
+    ESTIMATORS,
+    LAWS,
+    ControllerSpec,
+    annotate_schema,
+    help_text,
+    knobs,
+    lookup,
+    markdown_table,
+    needs_model,
+    register,
+    unregister,
+)
+from gpnft.errors import GpnftError
+
+DOCS = Path(__file__).resolve().parents[1] / "docs" / "controllers.md"
+
+
+def test_the_docs_controller_table_is_the_registry_table():
+    table = markdown_table()
+    assert table in DOCS.read_text()
+    lines = table.splitlines()
+    assert lines[0] == "| controller | law | estimator | knobs of `gpnft front` | needs a GP | what |"
+    assert len(lines) == 2 + len(CONTROLLERS)
+    assert lines[2:7] == [
+        "| `gp-nfttsm` | nfttsm (25) | gp | `alpha+beta` | yes | law (25) with the GP's mean and variance "
+        "(the paper's GP-NFTTSM) |",
+        "| `nfttsm` | nfttsm (25) | none | `alpha+beta` | no | law (25) without compensation (the paper's u_wGPR) |",
+        "| `eso-ntsm` | ntsm41 (41) | eso | `K`, `sigma` | no | baseline (41): NTSM with its extended state observer |",
+        "| `anftsm` | anftsm (42) | none | `k` | no | baseline (42): adaptive NFTSM |",
+        "| `pid` | pid | none | `gain` | no | PID |",
+    ]
+
+
+def test_a_controller_with_its_own_factory_is_one_row_and_goes_again():
+    spec = ControllerSpec("mine", "my own", factory=lambda sc, gp: None, needs_gp=True)
+    assert register(spec) is spec
+    try:
+        assert markdown_table().splitlines()[-1] == "| `mine` | own | none | - | yes | my own |"
+        assert needs_model("mine") is True and knobs(spec) == {}
+        assert help_text() == ", ".join([*CONTROLLERS]) + " (or a controllers.combinations entry of the config)"
+    finally:
+        unregister("mine")
+    assert "mine" not in CONTROLLERS
+    unregister("mine")  # an unknown name: nothing to do, no error
+    assert needs_model("gp-nfttsm") is True and needs_model("eso-ntsm") is False
+
+
+def test_help_text_lists_every_controller():
+    assert help_text() == (
+        "gp-nfttsm, nfttsm, eso-ntsm, anftsm, pid, oracle-nfttsm, tde-nfttsm, gp-eso-ntsm, gp-eso-nfttsm, gp-ntsm, "
+        "eso-nfttsm (or a controllers.combinations entry of the config)"
+    )
+
+
+def test_the_schema_lists_the_laws_and_estimators_a_combination_takes():
+    schema = annotate_schema(scenario_schema())
+    defs = schema["definitions"]
+    combos = [k for k in defs if k.split(".")[0] == "CombinationConfig"]
+    collects = [k for k in defs if k.split(".")[0] == "CollectConfig"]
+    assert len(combos) == 2 and len(collects) == 2  # the full and the partial form
+    for k in combos:
+        props = defs[k]["properties"]
+        assert props["law"] == {"title": "law", "enum": ["nfttsm", "ntsm41", "anftsm", "pid"]}
+        assert props["estimator"] == {"title": "estimator", "enum": list(ESTIMATORS)}
+    assert list(ESTIMATORS) == ["none", "gp", "tde", "oracle", "eso", "gp+eso"]
+    for k in collects:
+        assert defs[k]["properties"]["controller"]["description"] == "a controller: " + help_text()
+        assert defs[k]["properties"]["controller"]["default"] == "nfttsm"  # the rest of the property kept
+
+
+def test_a_pair_the_law_does_not_take_is_refused_naming_both():
+    with pytest.raises(GpnftError) as exc:
+        register(ControllerSpec("bad", "d", "nolaw", "none"))
+    assert str(exc.value) == "controller 'bad': unknown law 'nolaw' (allowed: nfttsm, ntsm41, anftsm, pid)"
+    with pytest.raises(GpnftError) as exc:
+        register(ControllerSpec("bad", "d", "pid", "gp"))
+    assert str(exc.value) == "controller 'bad': law 'pid' takes the estimators none, not 'gp'"
+    assert "bad" not in CONTROLLERS
+    with pytest.raises(GpnftError) as exc:
+        lookup("nope")
+    assert str(exc.value).startswith("unknown controller 'nope' (allowed: gp-nfttsm, nfttsm, eso-ntsm, ")
+
+
+def test_laws_built_through_the_registry_are_their_classes():
+    from gpnft.controllers.anftsm import ANFTSM
+    from gpnft.controllers.pid import PID
+
+    pid_cfg, anftsm_cfg = object(), object()
+    assert isinstance(LAWS["pid"].factory(pid_cfg, None, "pid"), PID)
+    assert LAWS["pid"].factory(pid_cfg, None, "pid").cfg is pid_cfg
+    assert LAWS["anftsm"].factory(anftsm_cfg, None, "anftsm").cfg is anftsm_cfg
+    assert isinstance(LAWS["anftsm"].factory(anftsm_cfg, None, "anftsm"), ANFTSM)
+
+
+def test_time_delay_estimators_are_named_for_their_signals():
+    tde, oracle = ESTIMATORS["tde"].factory(None, None), ESTIMATORS["oracle"].factory(None, None)
+    assert (tde.name, tde.truth) == ("tde", False)
+    assert (oracle.name, oracle.truth) == ("oracle", True)
+    assert (OneStepLateTruth().name, OneStepLateTruth().truth) == ("oracle", True)
+    assert TimeDelayEstimate().name == "tde"
+    assert registry.ESTIMATORS["none"].factory(None, None) is None
