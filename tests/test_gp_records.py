@@ -116,3 +116,96 @@ def test_sparse_info_and_file(exact, tmp_path):
     assert str(exc.value) == (
         f"{tmp_path / 'e.npz'}: not a gpnft sparse GP model (format 'gpnft-gp-exact/3', expected '{SPARSE_FORMAT}')"
     )
+
+
+def _npz(path) -> dict:
+    with np.load(path) as f:
+        return {k: f[k] for k in f.files}
+
+
+def _refusal(load, tmp_path, a: dict, meta: dict | None = None) -> str:
+    a = dict(a)
+    if meta is not None:
+        a["meta"] = np.array(json.dumps(meta))
+    np.savez(tmp_path / "bad.npz", **a)
+    with pytest.raises(DataError) as exc:
+        load(tmp_path / "bad.npz")
+    prefix = f"{tmp_path / 'bad.npz'}: "
+    assert str(exc.value).startswith(prefix), str(exc.value)
+    return str(exc.value)[len(prefix) :]
+
+
+def test_sparse_outputs_of_different_sizes_round_trip_and_bad_arrays_are_refused(exact, tmp_path):
+    from gpnft.gp.sparse import fit_output
+
+    outs = [fit_output(exact.Xn, exact.Yn[:, j], o.constant, o.length_scale, o.noise, size) for j, (o, size)
+            in enumerate(zip(exact.outputs, (9, 1), strict=True))]  # fmt: skip
+    sp = SparseGP(outs, exact.x_mean, exact.x_std, exact.y_mean, exact.y_std, {**exact.meta, "method": "sparse"})
+    path = save_sparse(sp, tmp_path / "s.npz")
+    back = load_sparse(path)
+    assert [len(o.Z) for o in back.outputs] == [9, 1]
+    Xq = np.random.default_rng(6).uniform(-1, 1, (5, 7))
+    for a, b in zip(sp.predict(Xq), back.predict(Xq), strict=True):
+        np.testing.assert_array_equal(b, a)
+    a = _npz(path)
+    meta = json.loads(str(a.pop("meta")))
+    for count in ([0.0, 1.0], [10.0, 1.0], [9.0, 0.5]):
+        bad = {**a, "inducing_count": np.array(count)}
+        assert _refusal(load_sparse, tmp_path, bad, meta) == "array shapes do not agree with each other or with the metadata"
+    for key in ("x_std", "y_std", "constant", "length_scale"):
+        v = a[key].copy()
+        v.flat[-1] = 0.0
+        assert _refusal(load_sparse, tmp_path, {**a, key: v}, meta) == "scales and hyperparameters must be positive"
+    small = {**a, "constant": a["constant"] * 0 + 0.5, "length_scale": a["length_scale"] * 0 + 0.5}  # below 1 is fine
+    np.savez(tmp_path / "small.npz", **small, meta=np.array(json.dumps(meta)))
+    assert load_sparse(tmp_path / "small.npz").outputs[1].constant == 0.5
+    L = a["L_mm"].copy()
+    L[1, 0, 0] = 0.0
+    assert _refusal(load_sparse, tmp_path, {**a, "L_mm": L}, meta) == "L_mm[1] is not a Cholesky factor (non-positive diagonal)"
+
+
+@pytest.fixture()
+def online_file(exact, tmp_path):
+    prior = SparseGP.from_exact(exact, 6)
+    prior.meta["trained_on"] = np.int64(60)  # a NumPy value in the prior's metadata is written as a number
+    gp = OnlineGP(prior, *LAYOUT, budget=5, forgetting=0.99, signal_std=0.7, noise_std=0.05, seed=2)
+    _feed(gp, 4)
+    path = save_online(gp, tmp_path / "o.npz")
+    a = _npz(path)
+    return gp, a, json.loads(str(a.pop("meta")))
+
+
+def test_a_damaged_online_file_is_refused_naming_what(online_file, tmp_path):
+    gp, a, meta = online_file
+    assert meta["prior_meta"]["trained_on"] == 60
+    no_ls = {k: v for k, v in a.items() if k != "prior_length_scale"}
+    assert _refusal(load_online, tmp_path, no_ls, meta) == "array 'prior_length_scale' is missing"
+    neg = {**a, "prior_x_std": -a["prior_x_std"]}
+    assert _refusal(load_online, tmp_path, neg, meta) == "scales and hyperparameters must be positive"
+    short = {k: v for k, v in meta.items() if k != "budget"}
+    assert _refusal(load_online, tmp_path, a, short) == "online model metadata is incomplete ('budget')"
+    odd = {**meta, "units": "furlongs"}
+    assert _refusal(load_online, tmp_path, a, odd) == "gp.online_units must be one of output, physical, got 'furlongs'"
+    shapes = "array shapes do not agree with each other or with the metadata"
+    assert _refusal(load_online, tmp_path, {**a, "W": a["W"][:, :1]}, meta) == shapes
+    assert _refusal(load_online, tmp_path, {**a, "length_scale": a["length_scale"][:, :3]}, meta) == shapes
+    P = a["P"].copy()
+    assert np.abs(P).max() <= 1.0  # the tolerance is 1e-12 absolute here
+    P[0, 1] += 1.5e-12
+    assert _refusal(load_online, tmp_path, {**a, "P": P}, meta) == "array 'P' is not symmetric"
+    big = 100.0 * a["P"]  # a larger P: the tolerance scales with its largest entry (1e-12 of it)
+    assert np.abs(big).max() > 2.0
+    big[0, 1] += 0.5e-12 * np.abs(big).max()
+    np.savez(tmp_path / "big.npz", **{**a, "P": big}, meta=np.array(json.dumps(meta)))
+    np.testing.assert_array_equal(load_online(tmp_path / "big.npz").P0, big)
+
+
+def test_an_online_file_reads_back_its_settings_and_defaults(online_file, tmp_path):
+    gp, a, meta = online_file
+    back = load_online(tmp_path / "o.npz")
+    assert back.labels == 3 and back.units == "output" and back.phase_periods is None
+    old = {k: v for k, v in meta.items() if k not in ("units", "labels_used")}  # before these were written
+    np.savez(tmp_path / "old.npz", **{**a, "unit": np.array([0.0, 2.0])}, meta=np.array(json.dumps(old)))
+    back = load_online(tmp_path / "old.npz")
+    assert back.units == "physical" and back.labels == 0
+    np.testing.assert_array_equal(back.unit, [0.0, 2.0])  # zero is a unit the file may hold
