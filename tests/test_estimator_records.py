@@ -1,0 +1,90 @@
+"""The estimators' pass-through to their GP and what they report; the laws' parameter records; the
+kernel wrapper's bookkeeping."""
+
+import numpy as np
+import pytest
+
+from gpnft.controllers import StepInput
+from gpnft.controllers.estimators import ESOEstimate, GPEstimate, NoEstimate
+from gpnft.gp.online import OnlineGP
+from gpnft.kernels import jit
+
+
+@pytest.fixture(scope="module")
+def online():
+    return OnlineGP(None, ["qdd", "qd", "q", "t"], ["j1", "j2"], None, budget=4, signal_std=0.5, noise_std=0.1, capacity=3)
+
+
+def _x(seed: int) -> StepInput:
+    rng = np.random.default_rng(seed)
+    x = StepInput(2)
+    x.qdd_last[:], x.qd[:], x.q[:], x.t = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), 0.3
+    return x
+
+
+def test_no_estimate_writes_zero_mean_and_variance():
+    est = NoEstimate()
+    mu, var = np.full(2, np.nan), np.full(2, np.nan)
+    est.predict_step(_x(0), mu, var)
+    np.testing.assert_array_equal(mu, [0.0, 0.0])
+    np.testing.assert_array_equal(var, [0.0, 0.0])
+    assert est.info() is None and est.series(3) == {}
+
+
+def test_gp_estimate_is_its_models_prediction_and_record(online):
+    online.prepare(2)
+    est = GPEstimate(online)
+    x = _x(1)
+    mu, var, mu_ref, var_ref = np.full(2, np.nan), np.full(2, np.nan), np.zeros(2), np.zeros(2)
+    est.predict_step(x, mu, var)  # the class's own method (prepare binds the model's in its place)
+    online.prepare(2)
+    online.predict_step(x, mu_ref, var_ref)
+    np.testing.assert_array_equal(mu, mu_ref)
+    np.testing.assert_array_equal(var, var_ref)
+    assert np.all(var_ref > 0)
+    assert est.info() == online.info()
+    assert est.series(2).keys() == online.series(2).keys()
+
+    class Bare:  # a compensator with neither info nor series
+        pass
+
+    assert GPEstimate(Bare()).info() is None and GPEstimate(Bare()).series(2) == {}
+
+
+def test_eso_estimate_reports_its_gps_record_or_none(online):
+    plain, with_gp = ESOEstimate(10.0), ESOEstimate(10.0, gp=GPEstimate(online))
+    assert (plain.name, with_gp.name) == ("eso", "gp+eso")
+    assert plain.info() is None and plain.series(4) == {}
+    assert with_gp.info() == online.info()
+    s, ref = with_gp.series(4), online.series(4)
+    assert s.keys() == ref.keys()
+    for k in s:
+        assert s[k][0] == ref[k][0] and s[k][1].shape == (4, len(ref[k][0]))
+
+
+def test_the_laws_parameter_records_name_the_law():
+    from gpnft.config import ANFTSMConfig, PIDConfig
+    from gpnft.controllers.anftsm import ANFTSM
+    from gpnft.controllers.pid import PID
+
+    pid = PIDConfig(kp=[1.0, 2.0], ki=[0.1, 0.2], kd=[0.5, 0.6])
+    assert PID(pid).params() == {"law": "PID", "kp": [1.0, 2.0], "ki": [0.1, 0.2], "kd": [0.5, 0.6]}
+    a = ANFTSMConfig(xi1=1.2, xi2=0.8, varsigma=0.1, k1=2.0, k2=3.0, k=[1.0, 1.5], lambda0=0.2, lambda1=0.3, lambda2=0.4)
+    assert ANFTSM(a).params() == {"law": "ANFTSM (42)", **{f: getattr(a, f) for f in a.__dataclass_fields__}}
+
+
+def test_a_kernel_keeps_its_function_until_compiled():
+    def f(x):
+        """doc of f"""
+        return x + 1
+
+    k = jit.kernel(f)
+    assert isinstance(k, jit.Kernel) and k.py_func is f and k.__name__ == "f" and k.__doc__ == "doc of f"
+    assert k._compiled is None
+    with jit.disabled():
+        assert k.get() is None
+    assert jit.device(f) is f
+    try:
+        assert jit._DEVICES[-1] is f
+    finally:
+        jit._DEVICES.remove(f)
