@@ -88,3 +88,32 @@ def test_a_kernel_keeps_its_function_until_compiled():
         assert jit._DEVICES[-1] is f
     finally:
         jit._DEVICES.remove(f)
+
+
+@pytest.mark.parametrize("truth", [False, True])
+def test_time_delay_estimate_is_zero_first_then_the_last_steps_disturbance(truth):
+    """d̂_0 = 0 whatever q''_-1 the input holds; then d̂_k = q''_k-1 - H0_k-1^-1 u_k-1 (of the true state for the oracle)."""
+    from gpnft.controllers.oracle import TimeDelayEstimate
+
+    est = TimeDelayEstimate(truth=truth)
+    est.prepare(2)
+    x = StepInput(2)
+    x.truth = StepInput(2) if truth else None
+    src = x.truth if truth else x
+    other = x if truth else None
+    src.qdd_last[:] = [0.4, -0.2]
+    if other is not None:
+        other.qdd_last[:] = [9.0, 9.0]  # the measured signals: not the oracle's
+    mu, var = np.full(2, np.nan), np.full(2, np.nan)
+    est.predict_step(x, mu, var)
+    np.testing.assert_array_equal(mu, [0.0, 0.0])
+    np.testing.assert_array_equal(var, [0.0, 0.0])
+    H, u = np.array([[2.0, 0.3], [0.3, 1.0]]), np.array([0.5, -1.0])
+    src.H0[:] = H
+    if other is not None:
+        other.H0[:] = 5 * np.eye(2)
+    est.after_step(x, u)
+    src.qdd_last[:] = [1.0, 2.0]
+    est.predict_step(x, mu, var)
+    np.testing.assert_allclose(mu, np.array([1.0, 2.0]) - np.linalg.solve(H, u), rtol=1e-14)
+    np.testing.assert_array_equal(var, [0.0, 0.0])

@@ -209,3 +209,24 @@ def test_an_online_file_reads_back_its_settings_and_defaults(online_file, tmp_pa
     back = load_online(tmp_path / "old.npz")
     assert back.units == "physical" and back.labels == 0
     np.testing.assert_array_equal(back.unit, [0.0, 2.0])  # zero is a unit the file may hold
+
+
+@pytest.mark.parametrize("prior", [True, False])
+def test_batch_prediction_is_the_per_step_prediction_at_the_same_state(exact, prior):
+    """predict() (reports, tests) and predict_step (the loop) give the same mean and variance at one input."""
+    p = SparseGP.from_exact(exact, 8) if prior else None
+    gp = OnlineGP(p, *LAYOUT, budget=6, forgetting=0.98, signal_std=0.7, noise_std=0.2, seed=5)
+    _feed(gp, 6, seed=8)
+    rng = np.random.default_rng(9)
+    for _ in range(3):
+        x = StepInput(2)
+        x.qdd_last[:], x.qd[:], x.q[:], x.t = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), 0.7
+        mu, var = np.zeros(2), np.zeros(2)
+        gp.predict_step(x, mu, var)  # applies the pending label first
+        raw = np.concatenate([x.qdd_last, x.qd, x.q, [x.t]])
+        bm, bv = gp.predict(raw)
+        np.testing.assert_allclose(bm[0], mu, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(bv[0], var, rtol=1e-10, atol=1e-12)
+        assert np.all(gp._innov2 > 0) and np.all(var > gp.noise_std**2 * gp.current_unit**2)
+        x.H0[:] = [[2.0, 0.3], [0.3, 1.0]]
+        gp.after_step(x, rng.normal(size=2))
