@@ -80,7 +80,7 @@ def test_the_zoo_covers_the_cases_of_issue_26():
     # position servos (<position>) and general-affine servos (<general biastype="affine">), and plain motors
     text = {n: (ZOO_DIR / f"{n}.xml").read_text() for n in models}
     assert any("<position " in t for t in text.values())
-    assert any("<general" in t and 'biastype="affine"' in t for t in text.values())
+    assert any('<general' in t and 'biastype="affine"' in t for t in text.values())
     assert any(affine not in b for b in bias.values())
     # a held gripper: joints that no arm actuator drives
     assert any(not zoo.arm_joints(ZOO_DIR / f"{n}.xml").all_driven for n in models)
@@ -136,24 +136,13 @@ def test_the_stiction_check_names_the_light_wrists_that_miss_at_arm7s_gains():
     from gpnft.plants.stiction import StictionCheck
 
     zoo = _zoo()
-    expected = {
-        "ur5e_robosuite": {"wrist_3_joint"},
-        "ufactory_xarm7": {"joint5", "joint6", "joint7"},
-        "unitree_z1": {"joint2", "joint4", "joint5", "joint6"},
-        "kinova_gen3": set(),
-        "franka_emika_panda": set(),
-    }
+    expected = {"ur5e_robosuite": {"wrist_3_joint"}, "ufactory_xarm7": {"joint5", "joint6", "joint7"},
+                "unitree_z1": {"joint2", "joint4", "joint5", "joint6"}, "kinova_gen3": set(), "franka_emika_panda": set()}
     for name, joints in expected.items():
         sc = _scenario(name)
         plant = gpnft_plant(sc)
-        check = StictionCheck.of(
-            list(sc.axes),
-            plant.model,
-            plant.nominal.frictionloss,
-            plant.nominal.model,
-            sc.simulation.q0,
-            sc.controllers.nfttsm.K_max,
-        )
+        check = StictionCheck.of(list(sc.axes), plant.model, plant.nominal.frictionloss, plant.nominal.model,
+                                 sc.simulation.q0, sc.controllers.nfttsm.K_max)
         assert {sc.axes[i] for i in check.outliers()} == joints, name
         raised = _scenario(name, breakaway=True).controllers.nfttsm
         for i, axis in enumerate(sc.axes):
@@ -185,20 +174,11 @@ def test_ur5e_robosuite_last_wrist_with_the_breakaway_gain():
 def test_the_floor_per_joint_and_the_tables():
     """|e(T)| <= 1e-3 rad and GP IAE < u_wGPR IAE per joint; 2e-4 rad on ur5e_robosuite's last wrist."""
     zoo = _zoo()
-    r = zoo.ModelResult(
-        "ur5e_robosuite",
-        joints=["wrist_2_joint", "wrist_3_joint"],
-        e_gp=[9e-4, 3e-4],
-        iae_gp=[0.02, 0.03],
-        iae_nfttsm=[1.0, 1.0],
-        e_offline=[0.1, 0.2],
-        train_s=5.0,
-        p99_us=60.0,
-    )
+    r = zoo.ModelResult("ur5e_robosuite", joints=["wrist_2_joint", "wrist_3_joint"], e_gp=[9e-4, 3e-4],
+                        iae_gp=[0.02, 0.03], iae_nfttsm=[1.0, 1.0], e_offline=[0.1, 0.2], train_s=5.0, p99_us=60.0)
     assert r.passes() == [True, False]
-    other = zoo.ModelResult(
-        "x", joints=["a", "b"], e_gp=[1e-4, 1e-4], iae_gp=[0.5, 2.0], iae_nfttsm=[1.0, 1.0], e_offline=[0.0, 0.0]
-    )
+    other = zoo.ModelResult("x", joints=["a", "b"], e_gp=[1e-4, 1e-4], iae_gp=[0.5, 2.0], iae_nfttsm=[1.0, 1.0],
+                            e_offline=[0.0, 0.0])
     assert other.passes() == [True, False]
     failed = zoo.ModelResult("y", error="error: diverged at t = 1 s")
     md = zoo.markdown([r, other, failed], "this code")
