@@ -117,3 +117,20 @@ def test_time_delay_estimate_is_zero_first_then_the_last_steps_disturbance(truth
     est.predict_step(x, mu, var)
     np.testing.assert_allclose(mu, np.array([1.0, 2.0]) - np.linalg.solve(H, u), rtol=1e-14)
     np.testing.assert_array_equal(var, [0.0, 0.0])
+
+
+def test_law_41_names_its_estimate_in_its_record():
+    from dataclasses import asdict
+
+    from gpnft.config import ESONTSMConfig
+    from gpnft.controllers.eso_ntsm import ESONTSM
+
+    cfg = ESONTSMConfig(sigma=2.0, gamma=1.5, K1=[3.0], K2=[1.0], rho=0.1, observer_bandwidth=40.0)
+    printed = ESONTSM(cfg)  # its own ESO: the printed law
+    assert printed.params() == {"law": "ESO-NTSM (41)", "estimator": "eso", **asdict(cfg)}
+    assert printed.has_estimate is True and printed.name == "eso-ntsm"
+    bare = ESONTSM(cfg, NoEstimate(), "ntsm-bare")
+    assert bare.params() == {"law": "NTSM (41)", "estimator": "none", **asdict(cfg)}
+    assert bare.has_estimate is False and bare.name == "ntsm-bare"
+    assert ESONTSM(cfg, ESOEstimate(40.0, gp=GPEstimate(None)), "").params()["law"] == "NTSM (41)"  # gp+eso
+    assert ESONTSM(cfg, ESOEstimate(40.0, gp=GPEstimate(None)), "").name == "eso-ntsm"  # an empty name: the class's
