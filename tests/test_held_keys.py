@@ -133,3 +133,21 @@ def test_joint_and_tendon_equalities_on_controlled_joints_are_refused_naming_the
     held = hold_joints(spec, m, "k.xml", ["c1", "c2"], m.key_qpos[0])
     assert held.removed == ["actuator 'hact'", "tendon 'th'", "equality 't1'", "sensor 's_ball'"]
     assert spec.compile().ntendon == 1
+
+
+def test_a_connect_across_two_branches_names_the_controlled_joints_of_both():
+    xml = """
+<mujoco><worldbody><body name="base"><joint name="c0" axis="0 0 1"/><geom size="0.05"/>
+  <body name="a" pos="0.2 0 0"><joint name="a1" axis="0 1 0"/><geom size="0.03"/></body>
+  <body name="b" pos="-0.2 0 0"><joint name="b1" axis="0 1 0"/><geom size="0.03"/></body>
+</body></worldbody>
+<equality><connect name="tie" body1="a" body2="b" anchor="0 0 0"/></equality>
+<actuator><motor joint="c0"/><motor joint="a1"/><motor joint="b1"/></actuator></mujoco>"""
+    spec = mujoco.MjSpec.from_string(xml)
+    m = spec.compile()
+    with pytest.raises(ModelError) as exc:
+        hold_joints(spec, m, "two.xml", ["c0", "a1", "b1"], m.qpos0)
+    assert str(exc.value) == (
+        "two.xml: equality 'tie': a connect constraint that couples controlled joints 'a1', 'b1'; "
+        "only constraints within held parts are removed (hold the joints it ties, or delete it)"
+    )
