@@ -134,3 +134,58 @@ def test_law_41_names_its_estimate_in_its_record():
     assert bare.has_estimate is False and bare.name == "ntsm-bare"
     assert ESONTSM(cfg, ESOEstimate(40.0, gp=GPEstimate(None)), "").params()["law"] == "NTSM (41)"  # gp+eso
     assert ESONTSM(cfg, ESOEstimate(40.0, gp=GPEstimate(None)), "").name == "eso-ntsm"  # an empty name: the class's
+
+
+def _twin():
+    return OnlineGP(None, ["qdd", "qd", "q", "t"], ["j1", "j2"], None, budget=4, signal_std=0.5, noise_std=0.1, seed=4)
+
+
+def test_gp_plus_eso_feeds_the_gps_mean_forward_and_the_gp_its_labels():
+    """d̂ = μ_GP + z3 with the observer driven by b = a + μ_GP (no actuator saturated), and the GP learns
+    each step's label: checked against a twin GP and a plain ESO stepped by hand."""
+    from gpnft.controllers.eso import ESO
+
+    dt, bw = 1e-3, 30.0
+    gp, twin = _twin(), _twin()
+    est = ESOEstimate(bw, gp=GPEstimate(gp))
+    est.prepare(2, dt, -100 * np.ones(2), 100 * np.ones(2))
+    twin.prepare(2)
+    ref = ESO(2, bw, dt)
+    rng = np.random.default_rng(13)
+    H = np.array([[2.0, 0.3], [0.3, 1.0]])
+    for k in range(6):
+        x = _x(20 + k)
+        x.H0[:] = H
+        mu, var, mt, vt = np.zeros(2), np.zeros(2), np.zeros(2), np.zeros(2)
+        est.predict_step(x, mu, var)
+        twin.predict_step(x, mt, vt)
+        if k == 0:
+            ref.start(x.q, x.qd)
+        np.testing.assert_allclose(mu, mt + ref.z3, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(var, vt, rtol=1e-12, atol=1e-14)
+        u = rng.uniform(-5, 5, 2)
+        a = np.linalg.solve(H, u)
+        est.after_step(x, u, a)
+        twin.after_step(x, u)
+        ref.update(x.q, a + mt)
+    assert gp.labels == twin.labels == 5
+    assert np.any(ref.z3 != 0.0)
+
+
+def test_the_registry_builds_each_estimator_with_the_scenarios_bandwidth_and_law_41_with_its_name():
+    from types import SimpleNamespace
+
+    from gpnft.config import ESONTSMConfig
+    from gpnft.controllers.registry import ESTIMATORS, LAWS
+
+    sc = SimpleNamespace(controllers=SimpleNamespace(eso_ntsm=SimpleNamespace(observer_bandwidth=33.0)))
+    model = _twin()
+    both = ESTIMATORS["gp+eso"].factory(sc, model)
+    assert isinstance(both, ESOEstimate) and both.bandwidth == 33.0 and both.gp.model is model and both.name == "gp+eso"
+    eso = ESTIMATORS["eso"].factory(sc, None)
+    assert eso.bandwidth == 33.0 and eso.gp is None and eso.name == "eso"
+    assert ESTIMATORS["gp"].factory(sc, model).model is model
+    cfg = ESONTSMConfig(sigma=2.0, gamma=1.5, K1=[3.0], K2=[1.0], rho=0.1, observer_bandwidth=40.0)
+    bare = LAWS["ntsm41"].factory(cfg, None, "mine")
+    assert bare.name == "mine" and bare.estimator.name == "none"
+    assert LAWS["ntsm41"].factory(cfg, eso, "x").estimator is eso

@@ -230,3 +230,10 @@ def test_batch_prediction_is_the_per_step_prediction_at_the_same_state(exact, pr
         assert np.all(gp._innov2 > 0) and np.all(var > gp.noise_std**2 * gp.current_unit**2)
         x.H0[:] = [[2.0, 0.3], [0.3, 1.0]]
         gp.after_step(x, rng.normal(size=2))
+
+
+def test_a_sparse_model_for_another_layout_is_refused_with_both_sizes(exact):
+    sp = SparseGP.from_exact(exact, 5)
+    with pytest.raises(DataError) as exc:
+        sp.prepare(3)  # three axes: qdd, qd, q per axis and t make 10 inputs
+    assert str(exc.value) == "model expects 7 inputs, the scenario layout gives 10"
