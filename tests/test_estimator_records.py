@@ -189,3 +189,20 @@ def test_the_registry_builds_each_estimator_with_the_scenarios_bandwidth_and_law
     bare = LAWS["ntsm41"].factory(cfg, None, "mine")
     assert bare.name == "mine" and bare.estimator.name == "none"
     assert LAWS["ntsm41"].factory(cfg, eso, "x").estimator is eso
+
+
+def test_a_gp_estimate_prepared_again_without_kernels_takes_its_labels_the_numpy_way():
+    """prepare binds the online GP's compiled label step when kernels run; prepared again with them off,
+    that binding goes and each step's label still reaches the GP."""
+    est = GPEstimate(_twin())
+    lo, hi = -100 * np.ones(2), 100 * np.ones(2)
+    est.prepare(2, 1e-3, lo, hi)
+    with jit.disabled():
+        est.prepare(2, 1e-3, lo, hi)
+        assert "after_step" not in est.__dict__
+        for k in range(4):
+            x = _x(40 + k)
+            x.H0[:] = np.eye(2)
+            est.predict_step(x, np.zeros(2), np.zeros(2))
+            est.after_step(x, np.ones(2), np.ones(2))
+    assert est.model.labels == 3
