@@ -32,7 +32,7 @@ def test_no_estimate_writes_zero_mean_and_variance():
 
 
 def test_gp_estimate_is_its_models_prediction_and_record(online):
-    online.prepare(2)
+    online.prepare(2)  # the fixture is shared: each test prepares it
     est = GPEstimate(online)
     x = _x(1)
     mu, var, mu_ref, var_ref = np.full(2, np.nan), np.full(2, np.nan), np.zeros(2), np.zeros(2)
@@ -52,6 +52,7 @@ def test_gp_estimate_is_its_models_prediction_and_record(online):
 
 
 def test_eso_estimate_reports_its_gps_record_or_none(online):
+    online.prepare(2)
     plain, with_gp = ESOEstimate(10.0), ESOEstimate(10.0, gp=GPEstimate(online))
     assert (plain.name, with_gp.name) == ("eso", "gp+eso")
     assert plain.info() is None and plain.series(4) == {}
