@@ -237,3 +237,62 @@ def test_a_sparse_model_for_another_layout_is_refused_with_both_sizes(exact):
     with pytest.raises(DataError) as exc:
         sp.prepare(3)  # three axes: qdd, qd, q per axis and t make 10 inputs
     assert str(exc.value) == "model expects 7 inputs, the scenario layout gives 10"
+
+
+def test_a_sparse_model_checks_the_scenario_it_is_used_in(exact):
+    from types import SimpleNamespace
+
+    sp = SparseGP.from_exact(exact, 5)
+    sp.meta["scenario"] = "arm"
+    gp = SimpleNamespace(features=["qdd", "qd", "q", "t"], phase_periods=None)
+    sp.check_compatible(SimpleNamespace(name="arm", lineage=None, axes=["j1", "j2"], gp=gp), "m.npz")  # fits: no error
+    with pytest.raises(DataError) as exc:
+        sp.check_compatible(SimpleNamespace(name="arm", lineage=None, axes=["j1", "j3"], gp=gp), "m.npz")
+    assert str(exc.value) == "m.npz: model cannot be used here: its axes are ['j1', 'j2'], the scenario's ['j1', 'j3']"
+
+
+def test_phase_inputs_reach_the_sparse_and_the_online_model_and_their_file(tmp_path):
+    """A model with phase inputs (sin, cos of 2 pi t / p for each period p): the per-step input layout and
+    an online model's file keep the periods."""
+    from gpnft.gp.exact import train_gp
+
+    rng = np.random.default_rng(14)
+    X = rng.uniform(-1.0, 1.0, (40, 9))
+    Y = np.stack([np.sin(X[:, 0]) + X[:, 7], np.cos(X[:, 1]) + X[:, 8]], axis=1)
+    feats = ["qdd", "qd", "q", "t", "phase"]
+    meta = {"axes": ["j1", "j2"], "features": feats, "phase_periods": [2.0], "feature_names": [f"x{i}" for i in range(9)]}
+    exact = train_gp(X, Y, meta, ard=False, holdout=0.0, noise_floor=1e-4, seed=0, log=lambda *_: None)
+    sp = SparseGP.from_exact(exact, 6)
+    sp.prepare(2)  # 2 x 3 signals, t and one sin/cos pair: 9 inputs
+    x = StepInput(2)
+    x.t = 0.5
+    mu, var = np.zeros(2), np.zeros(2)
+    sp.predict_step(x, mu, var)
+    raw = np.zeros(9)
+    raw[6], raw[7], raw[8] = 0.5, np.sin(np.pi * 0.5), np.cos(np.pi * 0.5)
+    bm, bv = sp.predict(raw[None])
+    np.testing.assert_allclose(mu, bm[0], rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(var, bv[0], rtol=1e-10, atol=1e-12)
+    gp = OnlineGP(sp, feats, ["j1", "j2"], [2.0], budget=4, signal_std=0.5, noise_std=0.1)
+    back = load_online(save_online(gp, tmp_path / "phase.npz"))
+    assert back.phase_periods == [2.0] and back.F == 9
+
+
+def test_schema_annotation_leaves_other_definitions_alone():
+    from gpnft.controllers.registry import annotate_schema
+
+    assert annotate_schema({}) == {}
+    odd = {"definitions": {"CombinationConfig": {}, "Other": {"properties": {"controller": {"title": "c"}}}, "CollectConfig": {}}}
+    assert annotate_schema(odd) == {
+        "definitions": {"CombinationConfig": {}, "Other": {"properties": {"controller": {"title": "c"}}}, "CollectConfig": {}}
+    }
+
+
+def test_a_combination_of_the_scenario_is_looked_up_there():
+    from types import SimpleNamespace
+
+    from gpnft.controllers.registry import needs_model
+
+    combo = SimpleNamespace(law="nfttsm", estimator="gp", description="")
+    sc = SimpleNamespace(source="s.yaml", controllers=SimpleNamespace(combinations={"my-gp": combo}))
+    assert needs_model("my-gp", sc) is True
