@@ -296,3 +296,24 @@ def test_a_combination_of_the_scenario_is_looked_up_there():
     combo = SimpleNamespace(law="nfttsm", estimator="gp", description="")
     sc = SimpleNamespace(source="s.yaml", controllers=SimpleNamespace(combinations={"my-gp": combo}))
     assert needs_model("my-gp", sc) is True
+
+
+@pytest.mark.parametrize("every", [2, 3])
+def test_sparse_variance_every_k_steps_holds_the_last_computed_variance(exact, every):
+    """variance_every = k: the mean at every step, the variance at steps 0, k, 2k, ... and held in between."""
+    sp = SparseGP.from_exact(exact, 8)
+    sp.variance_every = every
+    sp.prepare(2)
+    rng = np.random.default_rng(15)
+    held = None
+    for k in range(7):
+        x = StepInput(2)
+        x.qdd_last[:], x.qd[:], x.q[:], x.t = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2), 0.2
+        mu, var = np.zeros(2), np.zeros(2)
+        sp.predict_step(x, mu, var)
+        bm, bv = sp.predict(np.concatenate([x.qdd_last, x.qd, x.q, [x.t]])[None])
+        if k % every == 0:
+            held = bv[0]
+        np.testing.assert_allclose(mu, bm[0], rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(var, held, rtol=1e-10, atol=1e-12)
+        assert k % every == 0 or not np.allclose(var, bv[0], rtol=1e-6)  # held, not recomputed
