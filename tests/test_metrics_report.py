@@ -39,3 +39,40 @@ def test_the_bound_line_says_within_or_undetermined_and_no_timing_no_line():
         assert lines[-1] == f"fixed-time bound T_max = 1.234 s (θ = 0.5, ψ = 0.25): {said}"
     m = {k: v for k, v in METRICS.items() if k not in ("bound", "timing")}
     assert format_table(m).splitlines()[-1] == "|e(T)| = 0.5, |e'(T)| = 0.25"
+
+
+def test_the_markdown_table_has_a_row_per_controller_and_axis_and_the_task_space_table():
+    import copy
+
+    from gpnft.sim.metrics import markdown_table
+
+    m = copy.deepcopy(METRICS)
+    m["timing"]["over_budget"] = False
+    m["axes"]["j1"].update(effort_u2=1.5, chattering=0.125)
+    m["axes"]["j2"].update(effort_u2=2.5, chattering=0.375)
+    m2 = {**copy.deepcopy(m), "controller": "pid"}
+    m2.pop("timing")
+    m["task"] = {"frame": "flange", "settle_time": 0.5, "position_max": 0.0012345, "position_IAE": 0.000321,
+                 "orientation_max": 0.0123, "orientation_IAE": 0.00456}  # fmt: skip
+    m2["task"] = {"frame": "flange", "settle_time": 0.5, "position_max": None, "position_IAE": 0.5}
+    assert markdown_table([m, m2]).splitlines() == [
+        "| controller | axis | IAE | ITAE | Tp (s) | Tv (s) | e_ss | ev_ss | ∫u² dt | max abs u | chattering "
+        "| controller µs p50 / p99 | p99 % of dt |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| gp-nfttsm | j1 | 0.01235 | 0.005432 | 0.457 | never | 1.23e-05 | 0.00045 | 1.5 | 12.35 | 0.125 | 10.2 / 20.5 | 2.1 |",
+        "| gp-nfttsm | j2 | 2 | 3 | never | 1.000 | 0.5 | 0.25 | 2.5 | 1 | 0.375 |  |  |",
+        "| pid | j1 | 0.01235 | 0.005432 | 0.457 | never | 1.23e-05 | 0.00045 | 1.5 | 12.35 | 0.125 | - | - |",
+        "| pid | j2 | 2 | 3 | never | 1.000 | 0.5 | 0.25 | 2.5 | 1 | 0.375 |  |  |",
+        "",
+        "Tp / Tv: last time |δ1| > 0.001, 0.002 / |δ2| > 0.01, 0.5; e_ss, ev_ss: |δ1|, |δ2| at the end; chattering: RMS of "
+        "u minus its 20 ms moving average over the second half; controller µs: per-step time of the compensator + law "
+        "(! = p99 over simulation.controller_budget of dt).",
+        "",
+        "Task space (frame 'flange', forward kinematics of each run's q; maxima over t >= 0.5 s):",
+        "",
+        "| controller | position error max (mm) | position IAE (m s) | orientation error max (rad) | orientation IAE (rad s) |",
+        "|---|---|---|---|---|",
+        "| gp-nfttsm | 1.234 | 0.000321 | 0.0123 | 0.00456 |",
+        "| pid | n/a | 0.5 | n/a | nan |",
+    ]
+    assert markdown_table([]).splitlines()[-1].startswith("Tp / Tv: last time |δ1| >  / |δ2| > ;")
