@@ -207,3 +207,20 @@ def test_a_gp_estimate_prepared_again_without_kernels_takes_its_labels_the_numpy
             est.predict_step(x, np.zeros(2), np.zeros(2))
             est.after_step(x, np.ones(2), np.ones(2))
     assert est.model.labels == 3
+
+
+def test_law_25_record_names_the_law_the_bound_check_looks_for_and_its_estimate():
+    from dataclasses import asdict
+
+    from gpnft.config import NFTTSMConfig
+    from gpnft.controllers.nfttsm import NFTTSM
+    from gpnft.sim.bound import LAW_25
+
+    cfg = NFTTSMConfig(alpha=1.0, beta=2.0, p=5.0, e=3.0, r=1.0, rho1=0.5, rho2=1.5, rho3=1.5, rho4=0.5, rho5=1.0, rho6=1.0,
+                       eps=0.01, K_c=[2.0])  # fmt: skip
+    bare = NFTTSM(cfg)
+    assert bare.params() == {"law": LAW_25, **asdict(cfg), "estimator": "none", "compensated": False}
+    assert LAW_25 == "NFTTSM (25)" and bare.has_estimate is False and bare.name == "nfttsm"
+    tde = NFTTSM(cfg, ESOEstimate(20.0), "eso-25")
+    assert tde.params() == {"law": LAW_25, **asdict(cfg), "estimator": "eso", "compensated": True}
+    assert tde.has_estimate is True and tde.name == "eso-25"
