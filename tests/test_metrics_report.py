@@ -54,7 +54,7 @@ def test_the_markdown_table_has_a_row_per_controller_and_axis_and_the_task_space
     m2.pop("timing")
     m["task"] = {"frame": "flange", "settle_time": 0.5, "position_max": 0.0012345, "position_IAE": 0.000321,
                  "orientation_max": 0.0123, "orientation_IAE": 0.00456}  # fmt: skip
-    m2["task"] = {"frame": "flange", "settle_time": 0.5, "position_max": None, "position_IAE": 0.5}
+    m2["task"] = {"frame": "flange", "settle_time": 0.75, "position_max": None, "position_IAE": 0.5}  # the header: the first's
     assert markdown_table([m, m2]).splitlines() == [
         "| controller | axis | IAE | ITAE | Tp (s) | Tv (s) | e_ss | ev_ss | ∫u² dt | max abs u | chattering "
         "| controller µs p50 / p99 | p99 % of dt |",
@@ -76,3 +76,17 @@ def test_the_markdown_table_has_a_row_per_controller_and_axis_and_the_task_space
         "| pid | n/a | 0.5 | n/a | nan |",
     ]
     assert markdown_table([]).splitlines()[-1].startswith("Tp / Tv: last time |δ1| >  / |δ2| > ;")
+
+
+def test_the_report_ends_with_the_task_space_line_and_an_over_budget_note():
+    from gpnft.sim.task import format_task
+
+    task = {"frame": "flange", "settle_time": 0.5, "position_max": 0.0012345, "position_IAE": 0.000321,
+            "position_final": 0.0002, "orientation_max": 0.0123, "orientation_IAE": 0.00456}  # fmt: skip
+    timing = {**METRICS["timing"], "over_budget": True, "budget_of_dt": 0.01}
+    lines = format_table({**METRICS, "task": task, "timing": timing}).splitlines()
+    assert lines[7:9] == ["|e(T)| = 0.5, |e'(T)| = 0.25", format_task(task)]
+    assert lines[8].startswith("task frame 'flange': position error max 1.234 mm for t >= 0.5 s")
+    assert lines[-1] == (
+        "note: arm / gp-nfttsm: controller p99 20.5 µs = 2.1 % of dt, over the budget of 1 % (simulation.controller_budget)"
+    )
