@@ -224,3 +224,12 @@ def test_law_25_record_names_the_law_the_bound_check_looks_for_and_its_estimate(
     tde = NFTTSM(cfg, ESOEstimate(20.0), "eso-25")
     assert tde.params() == {"law": LAW_25, **asdict(cfg), "estimator": "eso", "compensated": True}
     assert tde.has_estimate is True and tde.name == "eso-25"
+
+
+def test_the_plain_eso_reports_its_z3_with_zero_variance():
+    est = ESOEstimate(25.0)
+    est.prepare(2, 1e-3, -100 * np.ones(2), 100 * np.ones(2))
+    mu, var = np.full(2, np.nan), np.full(2, np.nan)
+    est.predict_step(_x(50), mu, var)
+    np.testing.assert_array_equal(mu, [0.0, 0.0])  # z3 starts at 0
+    np.testing.assert_array_equal(var, [0.0, 0.0])

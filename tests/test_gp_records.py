@@ -317,3 +317,20 @@ def test_sparse_variance_every_k_steps_holds_the_last_computed_variance(exact, e
         np.testing.assert_allclose(mu, bm[0], rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(var, held, rtol=1e-10, atol=1e-12)
         assert k % every == 0 or not np.allclose(var, bv[0], rtol=1e-6)  # held, not recomputed
+
+
+def test_a_sparse_model_of_one_point_per_output_and_its_refusals(exact):
+    one = SparseGP.from_exact(exact, 1)
+    assert [len(o.Z) for o in one.outputs] == [1, 1]
+    assert {k: one.meta[k] for k in ("method", "size", "points_trained_on")} == {
+        "method": "sparse",
+        "size": 1,
+        "points_trained_on": 60,
+    }
+    with pytest.raises(DataError) as exc:
+        SparseGP.from_exact(exact, 0)
+    assert str(exc.value) == "gp.size must be >= 1, got 0"
+    gp = OnlineGP(None, *LAYOUT, budget=4)
+    with pytest.raises(DataError) as exc:
+        gp.prepare(3)
+    assert str(exc.value) == "the online GP was built for 2 axes, the plant has 3"
