@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from gpnft.controllers import StepInput
-from gpnft.controllers.estimators import ESOEstimate, GPEstimate, NoEstimate
+from gpnft.controllers.estimators import ESOEstimate, GPEstimate, NoEstimate, StepGP
 from gpnft.gp.online import OnlineGP
 from gpnft.kernels import jit
 
@@ -45,7 +45,7 @@ def test_gp_estimate_is_its_models_prediction_and_record(online):
     assert est.info() == online.info()
     assert est.series(2).keys() == online.series(2).keys()
 
-    class Bare:  # a compensator with neither info nor series
+    class Bare(StepGP):  # a GP model with neither info nor series (the protocol's defaults)
         pass
 
     assert GPEstimate(Bare()).info() is None and GPEstimate(Bare()).series(2) == {}
@@ -64,9 +64,8 @@ def test_eso_estimate_reports_its_gps_record_or_none(online):
 
 
 def test_the_laws_parameter_records_name_the_law():
-    from gpnft.config import ANFTSMConfig, PIDConfig
-    from gpnft.controllers.anftsm import ANFTSM
-    from gpnft.controllers.pid import PID
+    from gpnft.controllers.anftsm import ANFTSM, ANFTSMConfig
+    from gpnft.controllers.pid import PID, PIDConfig
 
     pid = PIDConfig(kp=[1.0, 2.0], ki=[0.1, 0.2], kd=[0.5, 0.6])
     assert PID(pid).params() == {"law": "PID", "kp": [1.0, 2.0], "ki": [0.1, 0.2], "kd": [0.5, 0.6]}
@@ -123,8 +122,7 @@ def test_time_delay_estimate_is_zero_first_then_the_last_steps_disturbance(truth
 def test_law_41_names_its_estimate_in_its_record():
     from dataclasses import asdict
 
-    from gpnft.config import ESONTSMConfig
-    from gpnft.controllers.eso_ntsm import ESONTSM
+    from gpnft.controllers.eso_ntsm import ESONTSM, ESONTSMConfig
 
     cfg = ESONTSMConfig(sigma=2.0, gamma=1.5, K1=[3.0], K2=[1.0], rho=0.1, observer_bandwidth=40.0)
     printed = ESONTSM(cfg)  # its own ESO: the printed law
@@ -133,8 +131,11 @@ def test_law_41_names_its_estimate_in_its_record():
     bare = ESONTSM(cfg, NoEstimate(), "ntsm-bare")
     assert bare.params() == {"law": "NTSM (41)", "estimator": "none", **asdict(cfg)}
     assert bare.has_estimate is False and bare.name == "ntsm-bare"
-    assert ESONTSM(cfg, ESOEstimate(40.0, gp=GPEstimate(None)), "").params()["law"] == "NTSM (41)"  # gp+eso
-    assert ESONTSM(cfg, ESOEstimate(40.0, gp=GPEstimate(None)), "").name == "eso-ntsm"  # an empty name: the class's
+    class AnyGP(StepGP):  # the protocol's defaults: its name only matters here
+        pass
+
+    assert ESONTSM(cfg, ESOEstimate(40.0, gp=GPEstimate(AnyGP())), "").params()["law"] == "NTSM (41)"  # gp+eso
+    assert ESONTSM(cfg, ESOEstimate(40.0, gp=GPEstimate(AnyGP())), "").name == "eso-ntsm"  # an empty name: the class's
 
 
 def _twin():
@@ -176,7 +177,7 @@ def test_gp_plus_eso_feeds_the_gps_mean_forward_and_the_gp_its_labels():
 def test_the_registry_builds_each_estimator_with_the_scenarios_bandwidth_and_law_41_with_its_name():
     from types import SimpleNamespace
 
-    from gpnft.config import ESONTSMConfig
+    from gpnft.controllers.eso_ntsm import ESONTSMConfig
     from gpnft.controllers.registry import ESTIMATORS, LAWS
 
     sc = SimpleNamespace(controllers=SimpleNamespace(eso_ntsm=SimpleNamespace(observer_bandwidth=33.0)))
@@ -212,8 +213,7 @@ def test_a_gp_estimate_prepared_again_without_kernels_takes_its_labels_the_numpy
 def test_law_25_record_names_the_law_the_bound_check_looks_for_and_its_estimate():
     from dataclasses import asdict
 
-    from gpnft.config import NFTTSMConfig
-    from gpnft.controllers.nfttsm import NFTTSM
+    from gpnft.controllers.nfttsm import NFTTSM, NFTTSMConfig
     from gpnft.sim.bound import LAW_25
 
     cfg = NFTTSMConfig(alpha=1.0, beta=2.0, p=5.0, e=3.0, r=1.0, rho1=0.5, rho2=1.5, rho3=1.5, rho4=0.5, rho5=1.0, rho6=1.0,

@@ -28,7 +28,7 @@ def test_the_report_has_a_line_per_axis_its_estimate_the_bound_and_the_timing():
         "      estimate of d: RMSE 0.5 (n/a of RMS d)",
         "|e(T)| = 0.5, |e'(T)| = 0.25",
         "fixed-time bound T_max = 1.234 s (θ = 0.5, ψ = 0.25): max Tp NOT within it",
-        "controller (compensator + law) per step: p50 10.2 µs, p99 20.5 µs, max 40.0 µs; p99 = 2.05 % of dt",
+        "controller (estimator + law) per step: p50 10.2 µs, p99 20.5 µs, max 40.0 µs; p99 = 2.05 % of dt",
     ]
 
 
@@ -65,7 +65,7 @@ def test_the_markdown_table_has_a_row_per_controller_and_axis_and_the_task_space
         "| pid | j2 | 2 | 3 | never | 1.000 | 0.5 | 0.25 | 2.5 | 1 | 0.375 |  |  |",
         "",
         "Tp / Tv: last time |δ1| > 0.001, 0.002 / |δ2| > 0.01, 0.5; e_ss, ev_ss: |δ1|, |δ2| at the end; chattering: RMS of "
-        "u minus its 20 ms moving average over the second half; controller µs: per-step time of the compensator + law "
+        "u minus its 20 ms moving average over the second half; controller µs: per-step time of the estimator + law "
         "(! = p99 over simulation.controller_budget of dt).",
         "",
         "Task space (frame 'flange', forward kinematics of each run's q; maxima over t >= 0.5 s):",

@@ -73,7 +73,7 @@ def test_the_schema_lists_the_laws_and_estimators_a_combination_takes():
         props = defs[k]["properties"]
         assert props["law"] == {"title": "law", "enum": ["nfttsm", "ntsm41", "anftsm", "pid"]}
         assert props["estimator"] == {"title": "estimator", "enum": list(ESTIMATORS)}
-    assert list(ESTIMATORS) == ["none", "gp", "tde", "oracle", "eso", "gp+eso"]
+    assert list(ESTIMATORS) == ["none", "gp", "eso", "gp+eso", "tde", "oracle"]  # registration order (controllers/__init__.py)
     for k in collects:
         assert defs[k]["properties"]["controller"]["description"] == "a controller: " + help_text()
         assert defs[k]["properties"]["controller"]["default"] == "nfttsm"  # the rest of the property kept
