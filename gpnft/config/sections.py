@@ -158,19 +158,28 @@ def _assembled_controllers(sections: tuple[ControllerSection, ...]) -> type:
     ]
     # name -> {law, estimator} (gpnft/controllers/registry.py)
     fields.append(("combinations", dict[str, CombinationConfig] | None, field(default=None)))
-    cls = make_dataclass("ControllersConfig", fields, frozen=True, namespace={"__reduce__": _reduce_controllers})
-    cls.__module__ = __name__
-    cls.__doc__ = "The scenario's controller sections: " + ", ".join(s.name for s in ordered) + ", and combinations."
+    doc = "The scenario's controller sections: " + ", ".join(s.name for s in ordered) + ", and combinations."
+    return assembled_dataclass("ControllersConfig", ControllersConfig, fields, doc)
+
+
+def assembled_dataclass(name: str, owner: type, fields: list[tuple], doc: str, bases: tuple[type, ...] = ()) -> type:
+    """A frozen dataclass made from registered sections (``make_dataclass``), standing for ``owner`` (the
+    importable class whose ``__config_type__`` assembles it). It has no importable name of its own, so it
+    pickles as its values, rebuilt in the type ``owner`` assembles in the unpickling process."""
+    namespace = {"__reduce__": _reduce_assembled, "_assembled_for": owner}
+    cls = make_dataclass(name, fields, bases=bases, frozen=True, namespace=namespace)
+    cls.__module__ = owner.__module__
+    cls.__doc__ = doc
     return cls
 
 
-def _reduce_controllers(self):
-    return _rebuild_controllers, ({f.name: getattr(self, f.name) for f in dataclasses.fields(self)},)
+def _reduce_assembled(self):
+    return _rebuild_assembled, (type(self)._assembled_for, {f.name: getattr(self, f.name) for f in dataclasses.fields(self)})
 
 
-def _rebuild_controllers(values: dict):
-    """Unpickling: the same values in the type assembled here (the built-in sections are registered in every process)."""
-    return ControllersConfig.assembled()(**values)
+def _rebuild_assembled(owner: type, values: dict):
+    """Unpickling: the same values in the type ``owner`` assembles here (built-in sections register in every process)."""
+    return resolved(owner)(**values)
 
 
 # scenario field -> the section class a higher layer declares for it (``gp``: gpnft/gp/config.py); its

@@ -4,15 +4,14 @@ of the scenario with :func:`gpnft.config.scenario_section`)."""
 
 from __future__ import annotations
 
-import dataclasses
-from dataclasses import dataclass, field, make_dataclass
+from dataclasses import dataclass, field
 from functools import cache
 from typing import Literal
 
 from ..config.checks import MAX_GP_POINTS, MAX_SEED, positive, within
 from ..config.checks import check as _check
 from ..config.convert import show
-from ..config.sections import scenario_section
+from ..config.sections import assembled_dataclass, scenario_section
 from ..errors import ConfigError
 
 Vec = list[float]
@@ -88,16 +87,5 @@ def method_sections() -> dict[str, type]:
 @cache
 def _with_method_sections(sections: tuple[tuple[str, type], ...]) -> type:
     fields = [(name, cls | None, field(default=None)) for name, cls in sections]
-    cls = make_dataclass("GPConfig", fields, bases=(GPConfig,), frozen=True, namespace={"__reduce__": _reduce})
-    cls.__module__ = __name__
-    cls.__doc__ = GPConfig.__doc__ + " With the sections of GP methods: " + ", ".join(n for n, _ in sections) + "."
-    return cls
-
-
-def _reduce(self):
-    return _rebuild, ({f.name: getattr(self, f.name) for f in dataclasses.fields(self)},)
-
-
-def _rebuild(values: dict):
-    """Unpickling: the same values in the ``gp`` type assembled in this process."""
-    return GPConfig.__config_type__()(**values)
+    doc = GPConfig.__doc__ + " With the sections of GP methods: " + ", ".join(n for n, _ in sections) + "."
+    return assembled_dataclass("GPConfig", GPConfig, fields, doc, bases=(GPConfig,))

@@ -205,7 +205,6 @@ class SparseGP(StepGP):
         self._kflat = np.zeros(no * (M + 1))
         self._kfull3 = self._kflat.reshape(no, M + 1, 1)
         self._k = self._kfull3[:, :M, 0]  # (n, M) view: k_j(Z_j, x) (used by the online GP)
-        self._k3 = self._k[:, :, None]
         self._out3 = np.zeros((no, M + 1, 1))
         self._mean_row3 = self._out3[:, :1, :]
         self._mean_row = self._out3[:, 0, 0]
@@ -214,7 +213,6 @@ class SparseGP(StepGP):
         self._v11 = np.zeros((no, 1, 1))
         self._v1 = self._v11[:, 0, 0]
         self._var_cache = np.zeros(no)
-        self._ysd2 = self.y_std**2  # used by the online GP
         self._step = 0
         self._compiled = self._compiled_step() if compiled else None
 
