@@ -1,5 +1,7 @@
 """The fixed-time bound (26) of docs/theory.md#bound against a hand computation, and its report in metrics."""
 
+import math
+
 import pytest
 
 from gpnft.sim.bound import bound_check, equal_theta_psi, fixed_time_bound, psi_for
@@ -98,6 +100,11 @@ def test_psi_for_and_equal_theta_psi_at_their_boundaries(arm):
     eq = equal_theta_psi(c, 2, top * (1 + 1e-6))
     assert eq is not None and 0.99 < eq < 1.0
     assert fixed_time_bound(c, 2, eq, eq)["T_max"] == pytest.approx(top * (1 + 1e-6), rel=1e-12)
+    # the range is open at 1: a target one float below T_max(1 - 1e-12) is out of reach, the target equal
+    # to it is reached at the top of the range; an infinite target asks for ψ = 0, outside (0, 1)
+    assert equal_theta_psi(c, 2, math.nextafter(top, 0.0)) is None
+    assert 1.0 - 1e-9 < equal_theta_psi(c, 2, top) < 1.0
+    assert psi_for(c, 2, math.inf, th) is None
 
 
 def test_bound_check_on_its_boundaries_and_the_verdict_words(arm):

@@ -153,3 +153,16 @@ def test_metrics_of_a_compensated_run_report_the_estimate(arm):
     assert m["axes"]["j1"]["d_in_2sigma"] == 0.0
     m = compute_metrics(_rollout(arm, d_true=d))  # mu = 0: no estimate, nothing reported
     assert "d_rmse" not in m["axes"]["j1"]
+
+
+def test_estimate_quality_at_its_boundaries():
+    """A d that is zero has no ratio (RMS 0); a small d (RMS < 1) has one; an error of exactly 2σ is
+    inside the band (|μ - d| <= 2σ, in exact binary fractions)."""
+    zero = np.zeros(3)
+    assert estimate_quality(zero, zero + 0.5, np.ones(3))["d_rmse_ratio"] is None
+    d = np.array([0.25, -0.5, 0.5, 0.0])
+    q = estimate_quality(d, d + 0.125, np.zeros(4))
+    assert q["d_rmse_ratio"] == pytest.approx(0.125 / math.sqrt((0.0625 + 0.25 + 0.25) / 4), rel=1e-12)
+    # errors 1, 1, 2, 0.5 against σ 0.5, 1, 1, 0.25: all within 2σ, the first and third exactly on it
+    mu = d + np.array([1.0, 1.0, 2.0, 0.5])
+    assert estimate_quality(d, mu, np.array([0.25, 1.0, 1.0, 0.0625]))["d_in_2sigma"] == 1.0

@@ -120,3 +120,25 @@ def test_muscle_refused():
     spec = mujoco.MjSpec.from_string(xml)
     with pytest.raises(ModelError, match="actuator 'm': is a muscle or user-defined actuator, not a servo"):
         convert_servos(spec, spec.compile(), "m.xml")
+
+
+def test_converted_servos_compile_to_the_motors_written_by_hand():
+    """Every actuator field of the converted model equals MuJoCo's compile of ``<motor joint ctrlrange>``
+    written by hand (gear 1, gain [1 0 ...], no dynamics, no activation), except three fields MuJoCo
+    does not read once their flag is off: actrange (actlimited 0), dynprm (dyntype none) and forcerange
+    (forcelimited 0), which the conversion leaves as written."""
+    m, _ = _converted()
+    joints = ["pos", "vel", "intvel", "general", "filtered", "free_torque", "geared"]
+    motors = "".join(
+        f'<motor name="{name}" joint="{j}"' + ("" if math.isinf(lo) else f' ctrlrange="{lo} {hi}"') + "/>"
+        for (name, (lo, hi)), j in zip(EXPECTED.items(), joints, strict=True)
+    )
+    by_hand = mujoco.MjModel.from_xml_string(SERVOS.split("<actuator>")[0] + f"<actuator>{motors}</actuator></mujoco>")
+    assert (m.nu, m.na) == (by_hand.nu, by_hand.na) == (7, 0)
+    assert not m.actuator_actlimited.any() and not m.actuator_forcelimited.any()
+    assert (m.actuator_dyntype == mujoco.mjtDyn.mjDYN_NONE).all()
+    inert = {"actuator_actrange", "actuator_dynprm", "actuator_forcerange"}
+    fields = [f for f in dir(m) if f.startswith("actuator_") and f not in inert and isinstance(getattr(m, f), np.ndarray)]
+    assert {"actuator_gear", "actuator_gainprm", "actuator_biasprm", "actuator_actearly", "actuator_ctrlrange"} <= set(fields)
+    for f in fields:
+        np.testing.assert_array_equal(getattr(m, f), getattr(by_hand, f), err_msg=f)
