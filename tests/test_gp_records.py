@@ -334,3 +334,40 @@ def test_a_sparse_model_of_one_point_per_output_and_its_refusals(exact):
     with pytest.raises(DataError) as exc:
         gp.prepare(3)
     assert str(exc.value) == "the online GP was built for 2 axes, the plant has 3"
+
+
+def test_the_models_save_and_load_through_their_protocol_methods(exact, tmp_path):
+    """``model.save`` / ``Type.load`` (what api.save_model and the loaders call) write and read the
+    same file as the module functions: predictions bit for bit, and the online GP's seed."""
+    sp = SparseGP.from_exact(exact, 8)
+    assert sp.save(tmp_path / "s.npz") == tmp_path / "s.npz"
+    rng = np.random.default_rng(11)
+    Xq = rng.uniform(-1, 1, (5, 7))
+    for got, want in zip(SparseGP.load(tmp_path / "s.npz").predict(Xq), sp.predict(Xq), strict=True):
+        np.testing.assert_array_equal(got, want)
+    gp = OnlineGP(sp, *LAYOUT, budget=6, forgetting=0.99, signal_std=0.7, noise_std=0.05, seed=7)
+    _feed(gp, 5)
+    assert gp.save(tmp_path / "o.npz") == tmp_path / "o.npz"
+    back = OnlineGP.load(tmp_path / "o.npz")
+    assert back.seed == 7 and back.info()["seed"] == 7
+    back.prepare(2)
+    for got, want in zip(back.predict(Xq), gp.predict(Xq), strict=True):
+        np.testing.assert_array_equal(got, want)
+
+
+def test_an_online_model_checks_the_scenario_through_its_prior(exact):
+    """With an offline prior, the online GP refuses what its prior refuses (same message, naming the
+    file); a cold-start online GP has no scenario of its own to check."""
+    from types import SimpleNamespace
+
+    sp = SparseGP.from_exact(exact, 5)
+    sp.meta["scenario"] = "arm"
+    gp_cfg = SimpleNamespace(features=["qdd", "qd", "q", "t"], phase_periods=None)
+    elsewhere = SimpleNamespace(name="arm", lineage=None, axes=["j1", "j3"], gp=gp_cfg)
+    fits = SimpleNamespace(name="arm", lineage=None, axes=["j1", "j2"], gp=gp_cfg)
+    warm = OnlineGP(sp, *LAYOUT, budget=6, forgetting=0.99, signal_std=0.7, noise_std=0.05)
+    warm.check_compatible(fits, "o.npz")
+    with pytest.raises(DataError) as exc:
+        warm.check_compatible(elsewhere, "o.npz")
+    assert str(exc.value) == "o.npz: model cannot be used here: its axes are ['j1', 'j2'], the scenario's ['j1', 'j3']"
+    OnlineGP(None, *LAYOUT, budget=6, forgetting=0.99, signal_std=0.7, noise_std=0.05).check_compatible(elsewhere, "o.npz")

@@ -110,3 +110,18 @@ def test_time_delay_estimators_are_named_for_their_signals():
     assert (OneStepLateTruth().name, OneStepLateTruth().truth) == ("oracle", True)
     assert TimeDelayEstimate().name == "tde"
     assert registry.ESTIMATORS["none"].factory(None, None) is None
+
+
+def test_a_law_registered_by_register_law_is_looked_up_and_its_estimators_listed():
+    """register_law files the law under its name; a pair outside the estimators it takes is refused
+    with all of them listed, comma-separated."""
+    pid = LAWS["pid"]
+    law = registry.Law("two-takes", "(t)", pid.section, pid.factory, {}, ("none", "eso"), "a law taking two estimators")
+    try:
+        assert registry.register_law(law) is law and LAWS["two-takes"] is law
+        with pytest.raises(GpnftError) as exc:
+            register(ControllerSpec("bad", "d", "two-takes", "gp"))
+        assert str(exc.value) == "controller 'bad': law 'two-takes' takes the estimators none, eso, not 'gp'"
+    finally:
+        del LAWS["two-takes"]
+    assert "two-takes" not in LAWS and "bad" not in CONTROLLERS
