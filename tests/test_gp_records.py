@@ -371,3 +371,14 @@ def test_an_online_model_checks_the_scenario_through_its_prior(exact):
         warm.check_compatible(elsewhere, "o.npz")
     assert str(exc.value) == "o.npz: model cannot be used here: its axes are ['j1', 'j2'], the scenario's ['j1', 'j3']"
     OnlineGP(None, *LAYOUT, budget=6, forgetting=0.99, signal_std=0.7, noise_std=0.05).check_compatible(elsewhere, "o.npz")
+
+
+def test_the_sparse_fit_step_sparsifies_an_exact_model_and_keeps_a_sparse_one(exact):
+    from types import SimpleNamespace
+
+    from gpnft.gp.sparse import _fit
+
+    sc = SimpleNamespace(gp=SimpleNamespace(size=5))
+    sp = _fit(sc, exact)
+    assert isinstance(sp, SparseGP) and [len(o.Z) for o in sp.outputs] == [5, 5]
+    assert _fit(sc, sp) is sp

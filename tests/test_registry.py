@@ -125,3 +125,33 @@ def test_a_law_registered_by_register_law_is_looked_up_and_its_estimators_listed
     finally:
         del LAWS["two-takes"]
     assert "two-takes" not in LAWS and "bad" not in CONTROLLERS
+
+
+def test_describe_lists_every_controller_its_sections_and_the_configured_values(tmp_path):
+    """``gpnft describe``'s controller table on the arm without its eso_ntsm section and with a combination
+    of its own: the header, rows whose sections are configured and rows whose are not, then every configured
+    section with the values of the YAML (a section left out is skipped, the one after it still listed)."""
+    import yaml
+
+    from gpnft.api import load_scenario
+    from gpnft.controllers.registry import describe_controllers
+
+    root = Path(__file__).resolve().parents[1]
+    data = yaml.safe_load((root / "configs" / "arm.yaml").read_text())
+    del data["controllers"]["eso_ntsm"]
+    data["controllers"]["combinations"] = {"mine": {"law": "pid", "estimator": "none"}}
+    (tmp_path / "arm.yaml").write_text(yaml.safe_dump(data))
+    text = describe_controllers(load_scenario(tmp_path / "arm.yaml"))
+    blocks = text.split("\n\n")
+    table = blocks[1].splitlines()
+    assert blocks[0] == "## Controllers"
+    assert table[:2] == ["| controller | law | estimator | reads | needs a GP | in this scenario |", "|---|---|---|---|---|---|"]
+    assert len(table) == 2 + len(CONTROLLERS) + 1
+    assert table[2] == "| `gp-nfttsm` | nfttsm (25) | gp | controllers.nfttsm | yes | yes |"
+    off = "no: controllers.eso_ntsm not configured"
+    assert f"| `eso-ntsm` | ntsm41 (41) | eso | controllers.eso_ntsm | no | {off} |" in table
+    assert f"| `gp-eso-nfttsm` | nfttsm (25) | gp+eso | controllers.nfttsm, controllers.eso_ntsm | yes | {off} |" in table
+    assert table[-1] == "| `mine` | pid | none | controllers.pid | no | yes |"
+    assert [b.split("`: ")[0] for b in blocks[2:]] == ["`controllers.nfttsm", "`controllers.pid", "`controllers.anftsm"]
+    assert blocks[3] == "`controllers.pid`: kp = [400, 200], ki = [200, 100], kd = [40, 20]"
+    assert blocks[4].endswith(", adaptive_exponent = xi2, norms = joint")
