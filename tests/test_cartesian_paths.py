@@ -136,6 +136,18 @@ def test_orientation_error_is_the_world_rotation_vector_between_the_two():
         np.testing.assert_allclose(ct._orientation_error(target, quat), r, atol=1e-12)
 
 
+def test_orientation_error_keeps_its_relative_precision_for_tiny_rotations_of_either_quaternion_sign():
+    """The Newton solve compares this error with 1e-12. From the world-aligned orientation (the quaternion
+    product is then exact) a rotation of 1e-10 rad comes out to rounding, relative, whichever of the
+    two quaternions of the target is given and whatever the signs of the axis: no detour through
+    2 pi - angle, which would leave ~4e-16 rad absolute (4e-6 of it)."""
+    identity = np.array([1.0, 0.0, 0.0, 0.0])
+    for sign in (1.0, -1.0):
+        for axis in ([-1.0, 0.3, 0.2], [0.5, -1.0, 0.4], [-0.2, -0.3, -1.0], [1.0, 0.5, 0.5]):
+            r = 1e-10 * np.array(axis) / np.linalg.norm(axis)
+            np.testing.assert_allclose(ct._orientation_error(sign * _rotvec_quat(r), identity), r, rtol=1e-12, atol=0)
+
+
 def test_damped_pseudo_inverse_is_its_svd_closed_form():
     """J# = V diag(s / (s^2 + lambda^2)) U^T, with a singular value at 2 lambda where the damping matters."""
     lam = ct.DAMPING
@@ -228,12 +240,12 @@ def test_planar_two_link_ik_is_the_closed_form_elbow_solution():
     np.testing.assert_array_equal(q[2:], guess[2:])  # the spare joints are at their posture already
 
 
-@pytest.mark.parametrize("guess_elbow", [0.1, -0.1])
+@pytest.mark.parametrize("guess_elbow", [0.5, -0.5])
 def test_a_target_reachable_only_beyond_the_elbows_range_is_refused_not_solved_outside_it(guess_elbow):
-    """Elbow range [-0.3, 0.3]: the tip's distance from the shoulder is at least |1 + e^{0.3 i}| = 1.978,
+    """Elbow range [-0.6, 0.6]: the tip's distance from the shoulder is at least |1 + e^{0.6 i}| = 1.911,
     and the target at 1.755 needs the elbow at +-1 rad. The Newton iterate is kept in the range, so the
     start is refused with its residual rather than returned outside the range."""
-    m = _planar(elbow="-0.3 0.3", shoulder="")
+    m = _planar(elbow="-0.6 0.6", shoulder="")
     frame = Frame.find(m, "tip")
     r = math.sqrt(2 + 2 * math.cos(1.0))
     guess = np.array([0.0, guess_elbow, 0.0, 0.0, 0.0])
@@ -429,3 +441,73 @@ def test_the_target_is_sampled_on_the_half_step_grid_covering_t_and_on_t(t, step
     np.testing.assert_allclose(calls[0], t[0] + 0.5 * H * np.arange(2 * nodes - 1), rtol=0, atol=1e-15)
     assert calls[0][-1] >= t[-1] - 1e-15 and calls[0][-3] < t[-1]
     np.testing.assert_array_equal(calls[1], t)
+
+
+@pytest.mark.parametrize("orientation", [False, True])
+def test_initial_solve_lands_on_the_path_at_the_point_nearest_the_posture_in_the_null_space(orientation):
+    """arm7 from home to a target 6 cm away, the posture elsewhere: the q returned is on the path (MuJoCo's
+    forward kinematics) and the posture offset has (almost) no component left in the null space of the
+    task Jacobian (mj_jacSite, null basis by SVD): the first-order condition of the nearest point."""
+    m, home, x0, quat0 = _arm7()
+    frame = Frame.find(m, "flange")
+    posture = home + 0.3 * np.random.default_rng(1).normal(size=7)
+    target = x0 + np.array([0.05, -0.03, 0.02])
+    q = initial_solve(m, frame, _still(_half_grid(2), target, quat0 if orientation else None), home, posture)
+    d = mujoco.MjData(m)
+    d.qpos[:] = q
+    mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
+    np.testing.assert_allclose(d.site_xpos[frame.id], target, atol=1e-10)
+    jp, jr = np.zeros((3, 7)), np.zeros((3, 7))
+    mujoco.mj_jacSite(m, d, jp, jr, frame.id)
+    J = np.vstack([jp, jr]) if orientation else jp
+    null = np.linalg.svd(J)[2][len(J):]
+    assert np.linalg.norm(null @ (posture - q)) <= 1e-3 * np.linalg.norm(posture - q)
+    assert np.all((q >= m.jnt_range[:, 0]) & (q <= m.jnt_range[:, 1]))
+
+
+def test_quintic_resampling_extrapolates_the_end_pieces_outside_the_nodes():
+    """Times before the first node (by more than one interval) and after the last take the first and last
+    pieces: for nodes of one global quintic, that quintic and its derivatives."""
+    coef = np.array([0.3, -1.0, 2.0, 0.5, -4.0, 1.5])
+
+    def f(t, order):
+        c = np.polynomial.polynomial.polyder(coef, order) if order else coef
+        return np.polynomial.polynomial.polyval(t, c)[:, None]
+
+    nodes = 0.1 * np.arange(4)
+    t = np.array([-0.25, -0.15, -0.05, 0.32, 0.37])
+    got = ct.quintic_resample(nodes, f(nodes, 0), f(nodes, 1), f(nodes, 2), t)
+    for order in range(3):
+        np.testing.assert_allclose(got[order], f(t, order), rtol=1e-10, atol=1e-10)
+
+
+def _world_mark():
+    """A site 'mark' fixed at the world origin (no joint moves it) next to one hinge."""
+    xml = """<mujoco><worldbody><site name="mark"/><body name="b"><joint name="h" axis="0 0 1"/><geom size="0.1"/></body>
+      </worldbody></mujoco>"""
+    return mujoco.MjModel.from_xml_string(xml)
+
+
+def test_residuals_equal_to_the_tolerances_are_accepted():
+    """POSITION_TOL and ORIENTATION_TOL bound the accepted residuals ('a larger residual is refused'): a
+    frame the joints cannot move, asked to be exactly 1e-5 m and exactly 1e-4 rad (as MuJoCo computes the
+    rotation vector of the quaternion (cos, sin(5e-5), 0, 0)) away, is accepted."""
+    m = _world_mark()
+    s = math.sin(5e-5)
+    target = np.array([math.sqrt(1 - s * s), s, 0.0, 0.0])
+    p = np.array([1e-5, 0.0, 0.0])
+    assert np.linalg.norm(p) == ct.POSITION_TOL
+    assert np.linalg.norm(ct._orientation_error(target, np.array([1.0, 0, 0, 0]))) == ct.ORIENTATION_TOL
+    q = initial_solve(m, Frame.find(m, "mark"), _still(_half_grid(2), p, target), np.zeros(1), np.zeros(1))
+    assert q.shape == (1,)
+
+
+def test_a_position_at_its_tolerance_with_an_orientation_beyond_is_refused_for_the_orientation():
+    m = _world_mark()
+    target = _rotvec_quat([1e-3, 0.0, 0.0])
+    with pytest.raises(IKError) as err:
+        initial_solve(m, Frame.find(m, "mark"), _still(_half_grid(2), np.array([1e-5, 0, 0]), target), np.zeros(1), np.zeros(1))
+    assert str(err.value) == (
+        "the path is unreachable or singular: orientation residual 0.0573 deg at t = 0 s (tolerance 0.01 mm, 0.00573 deg)"
+    )
