@@ -10,7 +10,8 @@ import pytest
 from gpnft.errors import ModelError
 from gpnft.plants.held import FREE_BASE, hold_joints, select_joints
 
-# the loose object comes first (body 1, site 0, camera 0) so that no index of it is 0 or the last
+# the loose object comes first (body 1, site 0, camera 0) so that no index of it is 0 or the last; the weld to the
+# mocap body comes before the weld to the loose object, which must still be judged
 SCENE = """
 <mujoco>
   <worldbody>
@@ -34,8 +35,8 @@ SCENE = """
   <contact><exclude body1="l1" body2="f"/><pair geom1="l1" geom2="f"/></contact>
   <tendon><spatial name="ball_rope"><site site="ball_site"/><site site="lid_site"/></spatial></tendon>
   <equality>
-    <weld name="hold_ball" body1="l2" body2="ball"/>
     <weld name="to_target" body1="l2" body2="target"/>
+    <weld name="hold_ball" body1="l2" body2="ball"/>
   </equality>
   <actuator>
     <motor name="m1" joint="c1"/><motor name="m2" joint="c2"/>
@@ -71,8 +72,8 @@ def test_what_names_a_loose_object_goes_with_it_and_the_same_kinds_on_the_arm_st
         "held joints (rigid at q0): 'h' at 0",
         "removed with them: actuator 'ball_grip', actuator 'ball_push', tendon 'ball_rope', sensor 'ball_from_arm', "
         "sensor 'ball_view', sensor 'lid_pos'",
-        "equality 'hold_ball' removed: a weld to body 'ball', left out",
         "equality 'to_target' removed: a weld of mocap body 'target' to body 'l2'",
+        "equality 'hold_ball' removed: a weld to body 'ball', left out",
         "body 'ball' left out: not part of the arm (joints 'ball_free', 'lid_hinge')",
         "kept as static geometry (no contacts unless plant.truth.contacts: true): body 'target' (mocap, not driven)",
     ]
