@@ -151,3 +151,33 @@ def test_a_connect_across_two_branches_names_the_controlled_joints_of_both():
         "two.xml: equality 'tie': a connect constraint that couples controlled joints 'a1', 'b1'; "
         "only constraints within held parts are removed (hold the joints it ties, or delete it)"
     )
+
+
+def test_a_held_actuator_after_a_kept_one_with_activations_takes_only_its_own_activation_out_of_the_keyframes():
+    """hact's activation comes second here (m1b's first): the keyframes keep m1b's, 0.7."""
+    hact = '<general name="hact" joint="h" dyntype="integrator" gainprm="1" biasprm="0"/>'
+    xml = KEYS.replace(hact + "\n", "").replace('dynprm="0.1"/>', 'dynprm="0.1"/>\n    ' + hact)
+    spec = mujoco.MjSpec.from_string(xml)
+    full = spec.compile()
+    assert [full.actuator(a).name for a in range(full.nu)] == ["m1", "m2", "m1b", "hact"]
+    assert (full.actuator_actadr[2], full.actuator_actadr[3]) == (0, 1)
+    hold_joints(spec, full, "keys.xml", ["c1", "c2"], full.key_qpos[0])
+    reduced = spec.compile()
+    assert reduced.key_act.tolist() == [[0.7], [0.0]]
+    assert reduced.key_ctrl.tolist() == [[0.1, 0.2, 0.3], [0.0, 0.0, 0.0]]
+
+
+def test_keyframes_of_a_model_without_actuators_keep_the_controlled_entries():
+    """hold_joints takes the controlled joints as given: a model with no actuator at all still has its keyframes trimmed."""
+    xml = (
+        "<mujoco><worldbody><body name='a'><joint name='c' axis='0 0 1'/><geom size='.05'/>"
+        "<body name='b' pos='.2 0 0'><joint name='h' axis='0 1 0'/><geom size='.02'/></body></body></worldbody>"
+        "<keyframe><key name='home' qpos='0.3 0.1' qvel='1 2'/></keyframe></mujoco>"
+    )
+    spec = mujoco.MjSpec.from_string(xml)
+    full = spec.compile()
+    assert full.nu == 0
+    held = hold_joints(spec, full, "bare.xml", ["c"], full.key_qpos[0])
+    reduced = spec.compile()
+    assert held.held == {"h": [0.1]}
+    assert (reduced.key_qpos.tolist(), reduced.key_qvel.tolist(), reduced.key_ctrl.size) == ([[0.3]], [[1.0]], 0)
