@@ -123,7 +123,7 @@ POSES = """
 
 
 def test_held_bodies_sit_where_mujoco_puts_them_slide_before_hinge_and_an_unnormalised_ball():
-    """A keyframe's ball quaternion need not be unit (MuJoCo normalises it): the held body is placed by its direction."""
+    """A ball's quaternion in the given qpos need not be unit (mj_forward normalises it): the held body goes by its direction."""
     spec = mujoco.MjSpec.from_string(POSES)
     full = spec.compile()
     q = full.qpos0.copy()
