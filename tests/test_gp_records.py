@@ -382,3 +382,27 @@ def test_the_sparse_fit_step_sparsifies_an_exact_model_and_keeps_a_sparse_one(ex
     sp = _fit(sc, exact)
     assert isinstance(sp, SparseGP) and [len(o.Z) for o in sp.outputs] == [5, 5]
     assert _fit(sc, sp) is sp
+
+
+def test_the_online_fit_step_builds_the_gp_the_scenario_describes(exact, arm_path):
+    """The scenario's gp section reaches the online GP it trains: every setting, the run's length as the
+    series' capacity, the scenario file as source, and the sparse posterior of the trained model as prior
+    (none for a cold start)."""
+    from gpnft.api import load_scenario
+    from gpnft.gp.online import _fit
+
+    sets = ["gp.method=online", "gp.size=6", "gp.budget=12", "gp.forgetting=0.97", "gp.online_signal_std=0.4",
+            "gp.online_noise_std=0.03", "gp.online_units=physical", "gp.online_length_scale=1.5", "gp.seed=9"]  # fmt: skip
+    sc = load_scenario(arm_path, sets)
+    assert sc.axes == ["j1", "j2"] and sc.gp.features == ["qdd", "qd", "q", "t"]
+    warm, cold = _fit(sc, exact), _fit(sc, None)
+    assert isinstance(warm.prior, SparseGP) and [len(o.Z) for o in warm.prior.outputs] == [6, 6] and cold.prior is None
+    for gp in (warm, cold):
+        assert (gp.D, gp.forgetting, gp.signal_std, gp.noise_std, gp.units, gp.seed) == (12, 0.97, 0.4, 0.03, "physical", 9)
+        assert gp.capacity == sc.steps and gp.phase_periods is None and gp.axes == ["j1", "j2"]
+    np.testing.assert_array_equal(warm.length_scale, np.full((1, 7), 1.5))
+    np.testing.assert_array_equal(warm.Omega, OnlineGP(warm.prior, *LAYOUT, budget=12, length_scale=1.5, seed=9).Omega)
+    bad = load_scenario(arm_path, ["gp.method=online", "gp.cold_length_scale=[1.0, 2.0]"])
+    with pytest.raises(DataError) as exc:
+        _fit(bad, None)  # the refusal names the scenario file
+    assert str(exc.value) == f"{bad.source}: gp.cold_length_scale needs 1 or 7 values (one per GP input), got 2"
