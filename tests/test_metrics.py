@@ -72,7 +72,11 @@ def test_iae_itae_tp_tv_and_final_errors_of_exponential_decays(arm):
         assert got["ev_ss"] == pytest.approx(abs(e0[j]) * a[j] * math.exp(-a[j] * (N - 1) * DT), rel=1e-12)
     final = np.abs(e0) * np.exp(-a * (N - 1) * DT)
     assert m["e_ss_norm"] == pytest.approx(float(np.hypot(*final)), rel=1e-12)
+    assert m["ev_ss_norm"] == pytest.approx(float(np.hypot(*(final * a))), rel=1e-12)  # the last sample's q' error
     assert m["duration"] == pytest.approx(N * DT)
+    from gpnft.versions import versions
+
+    assert m["versions"] == versions()  # the library versions that made the numbers
 
 
 def test_convergence_time_edge_cases():
@@ -166,3 +170,15 @@ def test_estimate_quality_at_its_boundaries():
     # errors 1, 1, 2, 0.5 against σ 0.5, 1, 1, 0.25: all within 2σ, the first and third exactly on it
     mu = d + np.array([1.0, 1.0, 2.0, 0.5])
     assert estimate_quality(d, mu, np.array([0.25, 1.0, 1.0, 0.0625]))["d_in_2sigma"] == 1.0
+
+
+def test_chattering_of_a_signal_no_longer_than_its_window_is_zero():
+    """With dt = 1 ms the window is 21 samples: a second half of 21 samples or fewer has no residual to
+    measure (0), one of 23 has (its middle samples minus their moving average)."""
+    dt = 1e-3
+    rng = np.random.default_rng(5)
+    assert chattering(rng.normal(size=42), dt) == 0.0  # second half: 21 samples, the window itself
+    u = rng.normal(size=46)
+    half = u[23:]
+    trend = np.convolve(half, np.ones(21) / 21, mode="valid")
+    assert chattering(u, dt) == pytest.approx(float(np.sqrt(np.mean((half[10:13] - trend) ** 2))), rel=1e-12)

@@ -142,3 +142,74 @@ def test_converted_servos_compile_to_the_motors_written_by_hand():
     assert {"actuator_gear", "actuator_gainprm", "actuator_biasprm", "actuator_actearly", "actuator_ctrlrange"} <= set(fields)
     for f in fields:
         np.testing.assert_array_equal(getattr(m, f), getattr(by_hand, f), err_msg=f)
+
+
+KINDS = """
+<mujoco>
+  <worldbody>
+    <body><joint name="j0" axis="0 0 1"/><geom size="0.1" mass="1"/>
+    <body><joint name="j1" axis="0 1 0"/><geom size="0.1" mass="1"/>
+    <body><joint name="j2" axis="1 0 0"/><geom size="0.1" mass="1"/>
+    <body><joint name="j3" axis="0 0 1"/><geom size="0.1" mass="1"/>
+    </body></body></body></body>
+  </worldbody>
+  <actuator>
+    <damper name="damper" joint="j0" kv="3" ctrlrange="0 1"/>
+    <general name="affine_gain" joint="j1" gaintype="affine" gainprm="1 0 -2"/>
+    <position name="kp_one" joint="j2" kp="1"/>
+    <general name="integrating_pd" joint="j3" dyntype="integrator" gainprm="5" biastype="affine" biasprm="0 -5 -2"/>
+    <general name="bias_not_a_position" joint="j0" gainprm="5" biastype="affine" biasprm="0 -2 0"/>
+    <general name="bias_not_a_velocity" joint="j1" gainprm="5" biastype="affine" biasprm="0 0 -3"/>
+    <general name="user_gain" joint="j2" gaintype="user"/>
+    <general name="user_bias" joint="j3" biastype="user"/>
+  </actuator>
+</mujoco>
+"""
+
+
+def test_each_actuator_is_named_by_its_gain_and_bias_as_mujoco_defines_them():
+    """Damper: gain (0, 0, -kv) times ctrl; position: bias (0, -kp, -kv); velocity: bias (0, 0, -kv);
+    anything else affine is a general actuator; a user-defined gain or bias alone is refused."""
+    from gpnft.plants.servos import servo_kind
+
+    m = mujoco.MjModel.from_xml_string(KINDS)
+    kinds = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, a): a for a in range(m.nu)}
+    assert servo_kind(m, kinds["damper"]) == "damper (kv 3)"
+    assert servo_kind(m, kinds["affine_gain"]) == "general actuator (gain [1 0 -2])"
+    assert servo_kind(m, kinds["kp_one"]) == "position servo (kp 1, kv 0)"
+    # integrator dynamics, but a velocity term in the bias: a position servo acting on the filtered ctrl
+    assert servo_kind(m, kinds["integrating_pd"]) == "position servo (kp 5, kv 2)"
+    assert servo_kind(m, kinds["bias_not_a_position"]) == "general actuator (gain [5 0 0], bias [0 -2 0])"
+    assert servo_kind(m, kinds["bias_not_a_velocity"]) == "general actuator (gain [5 0 0], bias [0 0 -3])"
+    for name in ("user_gain", "user_bias"):
+        with pytest.raises(ValueError, match="^is a muscle or user-defined actuator, not a servo$"):
+            servo_kind(m, kinds[name])
+
+
+def test_refusals_name_the_file_and_say_what_to_do():
+    xml = """<mujoco><worldbody><body><joint name="a" axis="0 0 1"/><geom size=".1"/><body><joint name="b" axis="0 0 1"/>
+      <geom size=".1"/></body></body></worldbody><tendon><fixed name="split">
+      <joint joint="a" coef="0.5"/><joint joint="b" coef="0.5"/></fixed></tendon>
+      <actuator><position name="grip" tendon="split" kp="10"/><muscle name="m" joint="a" lengthrange="-1 1"/></actuator></mujoco>"""
+    m = mujoco.MjModel.from_xml_string(xml)
+    from gpnft.plants.servos import check_transmission, conversions
+
+    with pytest.raises(ModelError) as exc:
+        check_transmission(m, 0, "g.xml")
+    assert str(exc.value) == (
+        "g.xml: actuator 'grip': drives tendon 'split'; only actuators on one joint are supported "
+        "(hold the joints it moves, or drive them with one actuator each)"
+    )
+    one = mujoco.MjModel.from_xml_string(xml.replace('<position name="grip" tendon="split" kp="10"/>', ""))
+    with pytest.raises(ModelError) as exc:
+        conversions(one, "m.xml")
+    assert str(exc.value) == "m.xml: actuator 'm': is a muscle or user-defined actuator, not a servo"
+
+
+def test_a_keyframe_without_activations_is_left_without_them():
+    """A servo with activation dynamics converted, on a model whose keyframe gives no act: the
+    keyframe stays without one (nothing to drop)."""
+    xml = SERVOS.replace(' act="0.5 0.2"', "")
+    m, _ = _converted(xml)
+    assert m.na == 0 and m.nkey == 1
+    np.testing.assert_array_equal(m.key_ctrl[0], np.zeros(m.nu))
