@@ -190,7 +190,8 @@ def test_refusals_name_the_file_and_say_what_to_do():
     xml = """<mujoco><worldbody><body><joint name="a" axis="0 0 1"/><geom size=".1"/><body><joint name="b" axis="0 0 1"/>
       <geom size=".1"/></body></body></worldbody><tendon><fixed name="split">
       <joint joint="a" coef="0.5"/><joint joint="b" coef="0.5"/></fixed></tendon>
-      <actuator><position name="grip" tendon="split" kp="10"/><muscle name="m" joint="a" lengthrange="-1 1"/></actuator></mujoco>"""
+      <actuator><position name="grip" tendon="split" kp="10"/>
+      <muscle name="m" joint="a" lengthrange="-1 1"/></actuator></mujoco>"""
     m = mujoco.MjModel.from_xml_string(xml)
     from gpnft.plants.servos import check_transmission, conversions
 
