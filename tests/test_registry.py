@@ -155,3 +155,76 @@ def test_describe_lists_every_controller_its_sections_and_the_configured_values(
     assert [b.split("`: ")[0] for b in blocks[2:]] == ["`controllers.nfttsm", "`controllers.pid", "`controllers.anftsm"]
     assert blocks[3] == "`controllers.pid`: kp = [400, 200], ki = [200, 100], kd = [40, 20]"
     assert blocks[4].endswith(", adaptive_exponent = xi2, norms = joint")
+
+
+def _combos(**combos):
+    from types import SimpleNamespace
+
+    entries = {k: SimpleNamespace(law=law, estimator=est, description=d) for k, (law, est, d) in combos.items()}
+    return SimpleNamespace(source="s.yaml", controllers=SimpleNamespace(combinations=entries))
+
+
+def test_a_scenarios_combinations_are_looked_up_checked_and_described():
+    sc = _combos(mine=("pid", "none", ""), told=("nfttsm", "eso", "said so"))
+    assert lookup("mine", sc) == ControllerSpec("mine", "law pid with estimator none", "pid", "none")
+    assert lookup("told", sc) == ControllerSpec("told", "said so", "nfttsm", "eso")
+    with pytest.raises(GpnftError) as exc:
+        lookup("theirs", sc)
+    said = str(exc.value)
+    assert said.endswith(", mine, told)") and said.startswith("unknown controller 'theirs' (allowed: gp-nfttsm,")
+    with pytest.raises(GpnftError) as exc:
+        lookup("x", _combos(x=("pid", "gp", "")))
+    assert str(exc.value) == "s.yaml: controllers.combinations.x: law 'pid' takes the estimators none, not 'gp'"
+    with pytest.raises(GpnftError) as exc:
+        lookup("mine", _combos(mine=("pid", "none", ""), pid=("pid", "none", "")))
+    assert str(exc.value) == "s.yaml: controllers.combinations.pid: 'pid' is a built-in controller; choose another name"
+
+
+def test_build_names_the_controller_and_refuses_what_it_cannot_build(tmp_path):
+    """A combination's law gets the combination's name; a controller needing a GP asks for make_gp, which
+    receives the scenario, the model and the name; a controller whose section is absent is refused."""
+    import yaml
+
+    from gpnft.api import load_scenario
+
+    sc = load_scenario(Path(__file__).resolve().parents[1] / "configs" / "arm.yaml",
+                       ["controllers.combinations={mine: {law: nfttsm, estimator: none}}"])  # fmt: skip
+    assert registry.build("mine", sc).name == "mine"
+    with pytest.raises(GpnftError) as exc:
+        registry.build("gp-nfttsm", sc)
+    assert str(exc.value) == "controller 'gp-nfttsm' needs a GP: build it with gpnft.sim.runner.make_controller"
+    seen = []
+    registry.build("oracle-nfttsm", sc, "M.npz", lambda *a: seen.append(a))  # needs no GP: make_gp is not called
+    with pytest.raises(AttributeError):  # the estimator then reads the (absent) GP
+        registry.build("gp-nfttsm", sc, "M.npz", lambda *a: seen.append(a))
+    assert seen == [(sc, "M.npz", "gp-nfttsm")]
+    data = yaml.safe_load((Path(__file__).resolve().parents[1] / "configs" / "arm.yaml").read_text())
+    del data["controllers"]["anftsm"]
+    (tmp_path / "arm.yaml").write_text(yaml.safe_dump(data))
+    bare = load_scenario(tmp_path / "arm.yaml")
+    with pytest.raises(GpnftError) as exc:
+        registry.build("anftsm", bare)
+    assert str(exc.value) == f"{bare.source}: controllers.anftsm is not configured (controller 'anftsm' needs it)"
+
+
+@pytest.mark.parametrize(
+    "sets, field, rule",
+    [
+        (["controllers.anftsm.xi1=1.0"], "xi1", "must satisfy 1 < xi1 < 2"),
+        (["controllers.anftsm.xi1=2.0"], "xi1", "must satisfy 1 < xi1 < 2"),
+        (["controllers.anftsm.xi1=1.5", "controllers.anftsm.xi2=1.5"], "xi2", "must satisfy xi2 > xi1"),
+        (["controllers.anftsm.xi1=1.999", "controllers.anftsm.xi2=2.5"], None, None),
+        (["controllers.anftsm.xi1=1.001", "controllers.anftsm.xi2=1.0011"], None, None),
+    ],
+)
+def test_the_fast_terminal_surface_needs_1_lt_xi1_lt_2_lt_xi2_open_at_both_ends(sets, field, rule):
+    """Law (42)'s surface exponents: xi1 in the open interval (1, 2), xi2 strictly above xi1."""
+    from gpnft.api import load_scenario
+
+    path = Path(__file__).resolve().parents[1] / "configs" / "arm.yaml"
+    if field is None:
+        load_scenario(path, sets)
+        return
+    with pytest.raises(GpnftError) as exc:
+        load_scenario(path, sets)
+    assert str(exc.value) == f"{path}: field 'controllers.anftsm.{field}': {rule} (fast terminal surface)"
