@@ -406,3 +406,19 @@ def test_the_online_fit_step_builds_the_gp_the_scenario_describes(exact, arm_pat
     with pytest.raises(DataError) as exc:
         _fit(bad, None)  # the refusal names the scenario file
     assert str(exc.value) == f"{bad.source}: gp.cold_length_scale needs 1 or 7 values (one per GP input), got 2"
+
+
+def test_an_online_gp_built_in_code_has_the_gp_sections_defaults():
+    """OnlineGP's keyword defaults (the API) are the scenario's gp-section defaults (the YAML), so a model
+    made in code and one made from a scenario that leaves them out are the same."""
+    import dataclasses
+
+    from gpnft.gp.config import GPConfig
+
+    d = {f.name: f.default for f in dataclasses.fields(GPConfig)}
+    gp = OnlineGP(None, *LAYOUT)
+    assert (gp.D, gp.forgetting, gp.signal_std, gp.noise_std, gp.seed, gp.units) == (
+        d["budget"], d["forgetting"], d["online_signal_std"], d["online_noise_std"], d["seed"], d["online_units"])  # fmt: skip
+    assert gp.capacity == 0 and d["cold_length_scale"] is None and d["online_length_scale"] is None
+    np.testing.assert_array_equal(gp.length_scale, np.ones((1, 7)))  # cold start, no length scale given: 1
+    np.testing.assert_array_equal(gp.Omega, OnlineGP(None, *LAYOUT, seed=0, budget=d["budget"]).Omega)

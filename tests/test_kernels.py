@@ -481,3 +481,30 @@ def test_compiled_steps_at_other_joint_counts_equal_the_numpy_steps(n):
         u = rng.normal(size=n)
         for gp in pairs[0]:
             gp.after_step(x, u)
+
+
+def test_split_matrix_separates_the_shared_c2_columns_and_refuses_any_other_structure():
+    """u = [c, c², 1]: per output, the inducing rows share one c² row (−s²/2), the output's mean row and the
+    Fourier rows have none; split_matrix returns (Wc, bsq, const) and refuses a matrix without that shape."""
+    from gpnft.kernels.gp_inputs import split_matrix
+
+    rng = np.random.default_rng(2)
+    F, m1, D = 2, 3, 2  # 2 inducing rows + 1 mean row per output, 2 outputs, 2 Fourier rows
+    Wu = rng.normal(size=(2 * m1 + D, 2 * F + 1))
+    s = np.array([[-0.5, -0.2], [-0.1, -0.7]])
+    Wu[:, F : 2 * F] = 0.0
+    for j in range(2):
+        Wu[j * m1 : j * m1 + m1 - 1, F : 2 * F] = s[j]
+    Wc, bsq, const = split_matrix(Wu, 2, m1, 2 * m1)
+    np.testing.assert_array_equal(Wc, Wu[:, :F])
+    np.testing.assert_array_equal(bsq, s)
+    np.testing.assert_array_equal(const, Wu[:, 2 * F])
+    one = Wu[[0, 2, 3, 5, 6, 7]].copy()  # one inducing row per output: m1 = 2
+    np.testing.assert_array_equal(split_matrix(one, 2, 2, 4)[1], s)
+    for row, col, msg in ((1, F, "the c² columns differ within an output"),  # a second inducing row differs
+                          (5, F + 1, "the c² columns differ within an output"),  # a mean row has a c² term
+                          (7, F, "the Fourier rows have c² terms")):  # fmt: skip
+        bad = Wu.copy()
+        bad[row, col] += 0.25
+        with pytest.raises(ValueError, match=f"^{msg}$"):
+            split_matrix(bad, 2, m1, 2 * m1)
