@@ -228,3 +228,43 @@ def test_the_fast_terminal_surface_needs_1_lt_xi1_lt_2_lt_xi2_open_at_both_ends(
     with pytest.raises(GpnftError) as exc:
         load_scenario(path, sets)
     assert str(exc.value) == f"{path}: field 'controllers.anftsm.{field}': {rule} (fast terminal surface)"
+
+
+@pytest.mark.parametrize(
+    "sets, field, rule",
+    [
+        (["alpha=0.0"], "alpha", "must be > 0"),
+        (["beta=0.0"], "beta", "must be > 0"),
+        (["r=1.0"], "r", "must be > 1"),
+        (["rho2=1.0"], "rho2", "must be > 1"),
+        (["r=2.0", "e=0.5"], "e", "must satisfy e*r > 1"),  # e r = 1 exactly
+        (["r=2.0", "e=1.0", "p=0.5"], "p", "must satisfy 1/rho2 < p*r < 1"),  # p r = 1
+        (["r=2.0", "e=1.0", "rho2=2.0", "p=0.25"], "p", "must satisfy 1/rho2 < p*r < 1"),  # p r = 1/rho2
+        (["rho4=1.0"], "rho4", "must be > 1"),
+        (["rho1=0.0"], "rho1", "must satisfy 0 < rho1 and rho4*rho1 < 1"),
+        (["rho4=2.0", "rho1=0.5"], "rho1", "must satisfy 0 < rho1 and rho4*rho1 < 1"),  # rho4 rho1 = 1
+        (["rho4=2.0", "rho3=0.5"], "rho3", "must satisfy 1 < rho3*rho4 < rho4"),  # rho3 rho4 = 1
+        (["rho3=1.0"], "rho3", "must satisfy 1 < rho3*rho4 < rho4"),  # rho3 rho4 = rho4
+        (["rho5=0.0"], "rho5", "must be > 0"),
+        (["rho6=0.0"], "rho6", "must be > 0"),
+        (["theta=0.0"], "theta", "must be in (0, 1)"),
+        (["theta=1.0"], "theta", "must be in (0, 1)"),
+        (["psi=0.0"], "psi", "must be in (0, 1)"),
+        (["psi=1.0"], "psi", "must be in (0, 1)"),
+        (["r=2.0", "e=0.5000001", "p=0.4999999", "rho2=2.0000001", "rho4=2.0", "rho1=0.4999999", "rho3=0.5000001",
+          "theta=0.9999999", "psi=1e-7", "alpha=1e-9", "beta=1e-9", "rho5=1e-9", "rho6=1e-9"], None, None),  # fmt: skip
+    ],
+)
+def test_law_25s_exponent_and_gain_rules_hold_at_their_strict_bounds(sets, field, rule):
+    """Each condition of the surface and law (25) refuses its bound itself (every inequality is strict)
+    with its one line; values just inside every bound at once are accepted."""
+    from gpnft.api import load_scenario
+
+    path = Path(__file__).resolve().parents[1] / "configs" / "arm.yaml"
+    sets = [f"controllers.nfttsm.{s}" for s in sets]
+    if field is None:
+        load_scenario(path, sets)
+        return
+    with pytest.raises(GpnftError) as exc:
+        load_scenario(path, sets)
+    assert str(exc.value) == f"{path}: field 'controllers.nfttsm.{field}': {rule} (docs/theory.md#law-25)"
