@@ -422,3 +422,19 @@ def test_an_online_gp_built_in_code_has_the_gp_sections_defaults():
     assert gp.capacity == 0 and d["cold_length_scale"] is None and d["online_length_scale"] is None
     np.testing.assert_array_equal(gp.length_scale, np.ones((1, 7)))  # cold start, no length scale given: 1
     np.testing.assert_array_equal(gp.Omega, OnlineGP(None, *LAYOUT, seed=0, budget=d["budget"]).Omega)
+
+
+def test_the_random_fourier_basis_implies_the_mean_of_the_outputs_rbf_kernels():
+    """(2/D) Σ cos(ω·x + β) cos(ω·y + β) → mean_j exp(-|x - y|²_j / 2) for ω drawn from the outputs'
+    spectra in turn and β ~ U(0, 2π) (Rahimi & Recht): with D = 40 000 features the sampling error is
+    ~0.007, so 0.03 is over four of its standard deviations (seeded)."""
+    from gpnft.gp.online_basis import draw_basis
+
+    ls = np.array([[0.5, 1.0], [2.0, 0.7]])
+    omega, beta = draw_basis(3, 40_000, ls)
+    assert omega.shape == (40_000, 2) and np.all((beta >= 0.0) & (beta < 2 * np.pi))
+    pts = np.array([[0.0, 0.0], [0.3, -0.2], [1.0, 0.5], [-0.6, 0.9]])
+    phi = np.sqrt(2.0 / len(beta)) * np.cos(pts @ omega.T + beta)
+    d2 = ((pts[:, None, :] - pts[None, :, :]) / ls[:, None, None, :]) ** 2  # (outputs, points, points, F)
+    want = np.exp(-0.5 * d2.sum(axis=-1)).mean(axis=0)
+    np.testing.assert_allclose(phi @ phi.T, want, rtol=0, atol=0.03)
