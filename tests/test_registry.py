@@ -219,15 +219,7 @@ def test_build_names_the_controller_and_refuses_what_it_cannot_build(tmp_path):
 )
 def test_the_fast_terminal_surface_needs_1_lt_xi1_lt_2_lt_xi2_open_at_both_ends(sets, field, rule):
     """Law (42)'s surface exponents: xi1 in the open interval (1, 2), xi2 strictly above xi1."""
-    from gpnft.api import load_scenario
-
-    path = Path(__file__).resolve().parents[1] / "configs" / "arm.yaml"
-    if field is None:
-        load_scenario(path, sets)
-        return
-    with pytest.raises(GpnftError) as exc:
-        load_scenario(path, sets)
-    assert str(exc.value) == f"{path}: field 'controllers.anftsm.{field}': {rule} (fast terminal surface)"
+    _check_rule(sets, "anftsm", field, rule, "fast terminal surface")
 
 
 @pytest.mark.parametrize(
@@ -258,13 +250,17 @@ def test_the_fast_terminal_surface_needs_1_lt_xi1_lt_2_lt_xi2_open_at_both_ends(
 def test_law_25s_exponent_and_gain_rules_hold_at_their_strict_bounds(sets, field, rule):
     """Each condition of the surface and law (25) refuses its bound itself (every inequality is strict)
     with its one line; values just inside every bound at once are accepted."""
+    _check_rule([f"controllers.nfttsm.{s}" for s in sets], "nfttsm", field, rule, "docs/theory.md#law-25")
+
+
+def _check_rule(sets: list[str], section: str, field: str | None, rule: str | None, where: str) -> None:
+    """The arm with ``sets`` loads (field None) or is refused with the rule's one line."""
     from gpnft.api import load_scenario
 
     path = Path(__file__).resolve().parents[1] / "configs" / "arm.yaml"
-    sets = [f"controllers.nfttsm.{s}" for s in sets]
     if field is None:
         load_scenario(path, sets)
         return
     with pytest.raises(GpnftError) as exc:
         load_scenario(path, sets)
-    assert str(exc.value) == f"{path}: field 'controllers.nfttsm.{field}': {rule} (docs/theory.md#law-25)"
+    assert str(exc.value) == f"{path}: field 'controllers.{section}.{field}': {rule} ({where})"
